@@ -29,11 +29,14 @@ PEAK_FLOPS = 6.0e9
 BANDWIDTH = 5.0e9
 
 
-def timed(fn, repeat):
+def timed(fn, repeat, budget_s=1.0):
+    """Median, min and max of at least ``repeat`` runs after a warm-up; a run of a few
+    milliseconds is repeated until ``budget_s`` is spent, so that this machine's
+    scheduling noise does not decide a ratio."""
     fn()  # warm-up (compilation, caches)
     times = []
     result = None
-    for _ in range(repeat):
+    while len(times) < repeat or (sum(times) < budget_s and len(times) < 1000):
         t0 = time.perf_counter()
         result = fn()
         times.append(time.perf_counter() - t0)
@@ -248,6 +251,8 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=1_000_000)
     ap.add_argument("--variants", type=int, default=1000)
     ap.add_argument("--mode-variants", type=int, default=10_000)
+    ap.add_argument("--only", nargs="*", metavar="WORD",
+                    help="run only the cases whose label contains one of these words")
     args = ap.parse_args(argv)
 
     import warnings
@@ -268,6 +273,8 @@ def main(argv=None) -> int:
         ("import", case_import),
         ("streamed record", lambda: case_stream(10 * args.steps)),
     ]
+    if args.only:
+        cases = [c for c in cases if any(word in c[0] for word in args.only)]
     rows = []
     for label, fn in cases:
         print(f"running {label} ...", file=sys.stderr, flush=True)
@@ -288,7 +295,7 @@ def main(argv=None) -> int:
             print(f"    {r['steps_per_s'] / 1e6:.2f} million steps/s"
                   + (f", about {100 * hw:.0f} % of the estimated hardware limit" if hw else ""))
     print("running the FE timings ...", file=sys.stderr, flush=True)
-    timings = fem_timings(car.params)
+    timings = fem_timings(car.params) if not args.only or "FE" in args.only else []
     for r in timings:
         print(f"FE {r['step']:<52} {r['seconds']:>9.3f} s")
     if timings:

@@ -89,6 +89,82 @@ def test_modal_frf_matches_the_solve(car):
         assert np.max(np.abs(a - b) / np.where(scale > 0, scale, 1)) < 1e-9
 
 
+def _needs_numba():
+    from mixervib.linear import kernels
+
+    if kernels.second_order_frf is None:
+        pytest.skip("numba is not installed: the numpy paths are the only ones")
+
+
+@pytest.mark.parametrize("preset", ["paper", "typical"])
+def test_compiled_second_order_frf_matches_the_dense_solve(preset, request):
+    """Every entry within 1e-9 of its own value, or 1e-12 of its pair's peak on the grid
+    (where an entry is that far below its peak neither solve resolves it better)."""
+    import control
+
+    from mixervib.linear.frequency import frequency_response
+
+    _needs_numba()
+    ss = request.getfixturevalue(preset).state_space()
+    w = np.concatenate([[0.0], np.geomspace(0.5, 2e4, 900)])
+    a = frequency_response(ss, list(ss.inputs), list(ss.outputs), w).H
+    b = frequency_response(ss, list(ss.inputs), list(ss.outputs), w, method="dense").H
+    peak = np.abs(b).max(axis=2, keepdims=True)
+    assert np.all(np.abs(a - b) <= 1e-9 * np.abs(b) + 1e-12 * peak)
+    c = control.frequency_response(ss.to_control(), w[1:]).complex
+    assert np.all(np.abs(a[:, :, 1:] - c) <= 1e-9 * np.abs(c) + 1e-12 * peak)
+
+
+def test_compiled_frf_with_tyre_damping_selection_and_composite_input(typical):
+    from dataclasses import replace
+
+    from mixervib import HalfCar
+    from mixervib.linear.frequency import frequency_response
+
+    _needs_numba()
+    ss = HalfCar(replace(typical.params, c_WF=2.0e3, c_WR=3.0e3)).state_space()
+    assert np.any(ss.D_dot)  # the road's velocity reaches some outputs
+    sel = ss.select(inputs=["road_rear", "road_front"],
+                    outputs=["front_axle_acc", "front_tyre_force", "seat_acc"])
+    assert sel.mechanical_model is not None
+    w = np.geomspace(0.5, 2e4, 600)
+    a = frequency_response(sel, "road", list(sel.outputs), w, speed_m_s=12.0).H
+    b = frequency_response(ss, "road", list(sel.outputs), w, speed_m_s=12.0,
+                           method="dense").H
+    peak = np.abs(b).max(axis=2, keepdims=True)
+    assert np.all(np.abs(a - b) <= 1e-9 * np.abs(b) + 1e-12 * peak)
+
+
+def test_closed_loops_are_not_taken_for_their_plant(car):
+    """A closed loop carries its plant's second-order model; the compiled solve must not
+    use it (it would return the open loop)."""
+    from mixervib.control.performance import skyhook_closed_loop
+    from mixervib.linear.frequency import frequency_response
+
+    ss = car.state_space()
+    w = np.geomspace(1.0, 3e3, 300)
+    for cl in (closed_loop(ss, IFFController(20.0)), skyhook_closed_loop(ss, 800.0)):
+        assert cl.mechanical_model is None
+        a = frequency_response(cl, "road_front", "seat_acc", w).H
+        b = frequency_response(cl, "road_front", "seat_acc", w, method="dense").H
+        assert _rel(a, b) < 1e-9
+        assert _rel(a, frequency_response(ss, "road_front", "seat_acc", w).H) > 1e-3
+
+
+def test_undamped_pole_on_the_grid_is_one_clear_error():
+    from mixervib.linear.frequency import frequency_response
+    from mixervib.lumped.assembly import assemble
+    from mixervib.lumped.reference import seat_on_rigid_base
+
+    _needs_numba()
+    ss = StateSpace.from_second_order(assemble(seat_on_rigid_base(4.0, 100.0, 0.0)),
+                                      ("m", "N"))
+    with pytest.raises(AnalysisInputError, match="omega = 5 rad/s is a pole"):
+        frequency_response(ss, "force", "x_disp", [1.0, 5.0, 7.0])
+    h = frequency_response(ss, "force", "x_disp", [1.0, 7.0]).H[0, 0]
+    assert np.allclose(h, 1.0 / (100.0 - 4.0 * np.array([1.0, 49.0])), rtol=1e-14)
+
+
 def test_compiled_and_lfilter_engines_agree(paper):
     from mixervib.linear import kernels
     from mixervib.linear.modal_time import simulate_modal

@@ -4,6 +4,12 @@
 it reads the inputs once and writes the outputs once, with no temporaries of the
 record's length. Without numba, :mod:`mixervib.linear.modal_time` runs the same
 recursion through ``scipy.signal.lfilter`` (correct, slower).
+
+``second_order_frf`` solves (K + s C + s^2 M) X = F0 + s F1 at each s = j w by
+Gaussian elimination with partial pivoting (LAPACK getrf's algorithm, so it is as
+backward stable as the solve python-control runs), skipping the structural zeros of
+the mechanical matrices, and forms the outputs from the sparse output maps in the
+same pass. Without numba :mod:`mixervib.linear.frequency` takes its numpy paths.
 """
 
 from __future__ import annotations
@@ -58,6 +64,94 @@ def _modal_loop(phi, a0, a1, cv, eta0, u, y, foh, eta_end):  # pragma: no cover 
 # fastmath lets the compiler reorder the short sums (agreement stays at 1e-12, tested)
 modal_loop = (njit(cache=True, nogil=True, fastmath=True)(_modal_loop) if njit is not None
               else None)
+
+
+def _second_order_frf(K, C, M, F0, F1, nz_out, nz_row, nz_order, nz_coef, w, H,
+                      singular_at):  # pragma: no cover - compiled
+    """H[k, o, 2 j : 2 j + 2] (float view of complex) += sum over the nonzeros of the
+    output maps of coef * s^order * X[row, j], with X's rows n.. n + b the identity (the
+    direct input terms); ``singular_at[k]`` set where K + s C + s^2 M is singular."""
+    n = K.shape[0]
+    b = F0.shape[1]
+    Z = np.empty((n, n), dtype=np.complex128)
+    X = np.empty((n, b), dtype=np.complex128)
+    # X, s X and s^2 X as real pairs, with the identity below X for direct terms
+    XS = np.zeros((3, n + b, 2 * b))
+    for k in range(w.shape[0]):
+        wk = w[k]  # s = j w: real part K - w^2 M, imaginary part w C
+        w2 = wk * wk
+        for i in range(n):
+            for j in range(n):
+                Z[i, j] = complex(K[i, j] - w2 * M[i, j], wk * C[i, j])
+            for j in range(b):
+                X[i, j] = complex(F0[i, j], wk * F1[i, j])
+        singular = False
+        for c in range(n):
+            piv = c
+            best = abs(Z[c, c].real) + abs(Z[c, c].imag)
+            for r in range(c + 1, n):
+                v = abs(Z[r, c].real) + abs(Z[r, c].imag)
+                if v > best:
+                    best = v
+                    piv = r
+            if best == 0.0:
+                singular = True
+                break
+            if piv != c:
+                for j in range(c, n):
+                    t = Z[c, j]
+                    Z[c, j] = Z[piv, j]
+                    Z[piv, j] = t
+                for j in range(b):
+                    t = X[c, j]
+                    X[c, j] = X[piv, j]
+                    X[piv, j] = t
+            inv = 1.0 / Z[c, c]
+            for r in range(c + 1, n):
+                f = Z[r, c] * inv
+                if f != 0:
+                    for j in range(c + 1, n):
+                        Z[r, j] -= f * Z[c, j]
+                    for j in range(b):
+                        X[r, j] -= f * X[c, j]
+        if singular:  # a pole on the grid, for the caller to report
+            singular_at[k] = True
+            continue
+        for c in range(n - 1, -1, -1):
+            for r in range(c + 1, n):
+                z = Z[c, r]
+                if z != 0:
+                    for j in range(b):
+                        X[c, j] -= z * X[r, j]
+            inv = 1.0 / Z[c, c]
+            for j in range(b):
+                X[c, j] *= inv
+        for j in range(b):
+            for d in range(n):
+                xr = X[d, j].real
+                xi = X[d, j].imag
+                XS[0, d, 2 * j] = xr
+                XS[0, d, 2 * j + 1] = xi
+                XS[1, d, 2 * j] = -wk * xi
+                XS[1, d, 2 * j + 1] = wk * xr
+                XS[2, d, 2 * j] = -w2 * xr
+                XS[2, d, 2 * j + 1] = -w2 * xi
+            XS[0, n + j, 2 * j] = 1.0
+            XS[1, n + j, 2 * j + 1] = wk
+        for e in range(nz_out.shape[0]):
+            o = nz_out[e]
+            d = nz_row[e]
+            order = nz_order[e]
+            cf = nz_coef[e]
+            for j in range(2 * b):
+                H[k, o, j] += cf * XS[order, d, j]
+
+
+# a zero pivot (an undamped pole on the grid) is flagged for the caller to report; the
+# fast-math flags exclude "no NaN / no inf" so that a near-singular case stays defined
+second_order_frf = (njit(cache=True, nogil=True, error_model="numpy",
+                         fastmath={"contract", "reassoc", "nsz", "arcp"})(_second_order_frf)
+                    if njit is not None else None)
 
 
 def available() -> bool:

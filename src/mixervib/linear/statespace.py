@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -96,6 +97,27 @@ class StateSpace:
         if self.second_order is not None:
             return len(self.second_order.dofs)
         return self.A.shape[0] // 2
+
+    @cached_property
+    def mechanical_model(self) -> SecondOrderModel | None:
+        """The second-order model of which this system is exactly the state-space form
+        (perhaps with fewer inputs and outputs), else None.
+
+        A closed loop keeps its plant's model in ``second_order`` for modal checks, but its
+        matrices are no longer that model's: fast paths that work on M, C, K ask this.
+        """
+        so = self.second_order
+        if so is None or self.A.shape[0] != 2 * len(so.dofs):
+            return None
+        ref = StateSpace.from_second_order(so, ("",) * len(so.inputs))
+        if not (set(self.inputs) <= set(ref.inputs) and set(self.outputs) <= set(ref.outputs)):
+            return None
+        ii = [ref.inputs.index(i) for i in self.inputs]
+        oo = [ref.outputs.index(o) for o in self.outputs]
+        same = all(np.array_equal(a, b) for a, b in (
+            (self.A, ref.A), (self.B, ref.B[:, ii]), (self.C, ref.C[oo]),
+            (self.D, ref.D[np.ix_(oo, ii)]), (self.D_dot, ref.D_dot[np.ix_(oo, ii)])))
+        return so if same else None
 
     # --- names --------------------------------------------------------------------
     def input_index(self, name: str) -> int:

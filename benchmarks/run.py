@@ -23,10 +23,46 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-# a rough scalar peak for the hardware-limit estimate: one fused multiply-add per cycle
-# (2 flops) at 3 GHz; the record's bytes at 5 GB/s of memory bandwidth
-PEAK_FLOPS = 6.0e9
-BANDWIDTH = 5.0e9
+
+def machine_roofs() -> dict:
+    """This machine's measured roofs for the hardware-limit estimate: one core's
+    floating-point rate (a 1,500 x 1,500 BLAS matrix product, the best it does) and its
+    memory bandwidth (a 256 MB copy: bytes read plus bytes written)."""
+    a = np.random.default_rng(0).normal(size=(1500, 1500))
+    a @ a
+    t_mm = min(_wall(lambda: a @ a) for _ in range(3))
+    big = np.ones(32_000_000)
+    dst = np.empty_like(big)
+    np.copyto(dst, big)
+    t_cp = min(_wall(lambda: np.copyto(dst, big)) for _ in range(3))
+    return {"flops_per_s": 2 * 1500**3 / t_mm, "bytes_per_s": 2 * big.nbytes / t_cp}
+
+
+def _wall(fn) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def hardware_limit(n_modes, m, p, foh, roofs) -> dict:
+    """Steps per second the hardware allows a modal time response, and why.
+
+    Per step: flops 2 (4 n) for the recursion (n complex multiply-adds), 2 (2 n m) per
+    hold term for the forcing, 2 (2 n p) for the outputs; bytes 8 (m + m + m + p): the
+    user's input samples read, the model input matrix written and read, the outputs
+    written. The dependent chain (one complex multiply-add per step per mode, the modes
+    independent) is 2 fused multiply-adds deep, about 8 cycles: at 3 GHz 375 M steps/s,
+    far above the other two roofs, so it is not what binds.
+    """
+    flops = 2 * (4 * n_modes + 2 * n_modes * m * (2 if foh else 1) + 2 * n_modes * p)
+    nbytes = 8 * (3 * m + p)
+    compute = roofs["flops_per_s"] / flops
+    memory = roofs["bytes_per_s"] / nbytes
+    latency = 3.0e9 / 8
+    limit = min(compute, memory, latency)
+    bound = {compute: "compute", memory: "memory", latency: "latency"}[limit]
+    return {"flops_per_step": flops, "bytes_per_step": nbytes,
+            "limit_steps_per_s": limit, "bound_by": bound}
 
 
 def timed(fn, repeat, budget_s=1.0):
@@ -56,7 +92,7 @@ def row(case, ours, baseline_name, base, err, **extra):
             "max_rel_error": err, **extra}
 
 
-def case_time_passive(car, steps, repeat):
+def case_time_passive(car, steps, repeat, roofs):
     from scipy import signal
 
     import mixervib as mv
@@ -74,16 +110,14 @@ def case_time_passive(car, steps, repeat):
     ours = timed(lambda: mv.simulate(ss, t, inputs, hold="zoh").y, repeat)
     sys_s = ss.to_scipy()
     base = timed(lambda: signal.lsim(sys_s, u.T, t, interp=False)[1].T, max(1, repeat // 2))
-    n_keep, m, p = 6, 4, 4
-    flops = n_keep * (4 * m + 6) + 2 * p * n_keep
+    hw = hardware_limit(6, 4, 4, False, roofs)
     return row(f"time response, passive half-car, {steps:,} steps, all four inputs (ZOH)",
                ours, "scipy.signal.lsim (interp=False)", base, rel_error(ours[3], base[3]),
-               steps_per_s=steps / ours[0],
-               hardware_fraction=(steps * max(flops / PEAK_FLOPS, 8 * (m + p) / BANDWIDTH))
-               / ours[0])
+               steps_per_s=steps / ours[0], hardware=hw,
+               hardware_fraction=steps / ours[0] / hw["limit_steps_per_s"])
 
 
-def case_time_iff(car, steps, repeat):
+def case_time_iff(car, steps, repeat, roofs):
     import control
 
     import mixervib as mv
@@ -99,9 +133,11 @@ def case_time_iff(car, steps, repeat):
     ours = timed(lambda: mv.simulate(cl, t, inputs, hold="foh").y, repeat)
     sys_c = cl.to_control()
     base = timed(lambda: control.forced_response(sys_c, T=t, U=u).outputs, 1)
+    hw = hardware_limit(7, 2, 2, True, roofs)  # six pairs and the integrator's pole
     return row(f"time response, IFF closed loop (13 states), {steps:,} steps (FOH)", ours,
                "control.forced_response", base, rel_error(ours[3], base[3]),
-               steps_per_s=steps / ours[0])
+               steps_per_s=steps / ours[0], hardware=hw,
+               hardware_fraction=steps / ours[0] / hw["limit_steps_per_s"])
 
 
 def case_frf(car, repeat):
@@ -263,9 +299,11 @@ def main(argv=None) -> int:
 
     warnings.simplefilter("ignore", ImplausibleParameterWarning)  # the scattered variants
     car = mv.HalfCar(mv.load_params(preset="paper"))
+    print("measuring this machine's roofs ...", file=sys.stderr, flush=True)
+    roofs = machine_roofs()
     cases = [
-        ("time, passive", lambda: case_time_passive(car, args.steps, args.repeat)),
-        ("time, IFF", lambda: case_time_iff(car, args.steps, args.repeat)),
+        ("time, passive", lambda: case_time_passive(car, args.steps, args.repeat, roofs)),
+        ("time, IFF", lambda: case_time_iff(car, args.steps, args.repeat, roofs)),
         ("FRF", lambda: case_frf(car, args.repeat)),
         ("FRF of variants", lambda: case_frf_variants(car, args.variants, args.repeat)),
         ("modes of variants", lambda: case_modes_variants(car, args.mode_variants,
@@ -291,16 +329,21 @@ def main(argv=None) -> int:
                   f"(tracemalloc); whole process {r['process_peak_rss_mb']:.0f} MB "
                   "(interpreter, numpy, scipy, numba included)")
         if "steps_per_s" in r:
-            hw = r.get("hardware_fraction")
-            print(f"    {r['steps_per_s'] / 1e6:.2f} million steps/s"
-                  + (f", about {100 * hw:.0f} % of the estimated hardware limit" if hw else ""))
+            hw = r["hardware"]
+            print(f"    {r['steps_per_s'] / 1e6:.2f} million steps/s, "
+                  f"{100 * r['hardware_fraction']:.0f} % of the estimated limit "
+                  f"{hw['limit_steps_per_s'] / 1e6:.0f} million steps/s ({hw['bound_by']}: "
+                  f"{hw['flops_per_step']} flops, {hw['bytes_per_step']} bytes a step)")
+    print(f"roofs measured on this machine: {roofs['flops_per_s'] / 1e9:.1f} Gflop/s "
+          f"(one core, BLAS), {roofs['bytes_per_s'] / 1e9:.1f} GB/s (copy)")
     print("running the FE timings ...", file=sys.stderr, flush=True)
     timings = fem_timings(car.params) if not args.only or "FE" in args.only else []
     for r in timings:
         print(f"FE {r['step']:<52} {r['seconds']:>9.3f} s")
     if timings:
         print(f"FE static plus modal run, in all: {sum(r['seconds'] for r in timings):.2f} s")
-    write_text(Path(args.out), json.dumps({"rows": rows, "fem_timings": timings}, indent=2))
+    write_text(Path(args.out), json.dumps({"rows": rows, "fem_timings": timings,
+                                           "roofs": roofs}, indent=2))
     print(f"wrote {args.out}", file=sys.stderr)
     return 0
 

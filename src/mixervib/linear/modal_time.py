@@ -97,6 +97,44 @@ def hold_coefficients(lam: np.ndarray, h: float):
     return phi, g0, g1
 
 
+BLOCK_STEPS = 4096  # steps per block: the block's arrays stay in the processor's cache
+
+
+def _blocked_recursion(phi, a0, a1, cv, eta0, u):
+    """Outputs Re(cv eta_k) of eta_k+1 = phi eta_k + a0 u_k (+ a1 u_k+1) for u (m, N),
+    block by block: BLAS forms each block's forcing and outputs, the compiled loop runs
+    the recursion. Returns the outputs (p, N) and the modal state at the last sample."""
+    from mixervib.linear import kernels
+
+    n = phi.size
+    N = u.shape[1]
+    # complex gains as real blocks: forcing [Re f, Im f] = u_k^T [Re a0; Im a0]^T
+    g0 = np.ascontiguousarray(np.vstack([a0.real, a0.imag]).T)
+    g1 = None if a1 is None else np.ascontiguousarray(np.vstack([a1.real, a1.imag]).T)
+    out = np.hstack([cv.real, -cv.imag])  # Re(cv eta) = [Re cv, -Im cv] [Re eta; Im eta]
+    pr, pi = np.ascontiguousarray(phi.real), np.ascontiguousarray(phi.imag)
+    er, ei = eta0.real.copy(), eta0.imag.copy()
+    y = np.empty((cv.shape[0], N))
+    block = min(BLOCK_STEPS, N)
+    F = np.empty((block, 2 * n))
+    E = np.empty((block, 2 * n))
+    for k0 in range(0, N, block):
+        k1 = min(N, k0 + block)
+        L = k1 - k0
+        last = k1 == N  # the last sample's forcing is never used
+        lf = L - 1 if last else L
+        np.matmul(u[:, k0:k0 + lf].T, g0, out=F[:lf])
+        if g1 is not None:
+            F[:lf] += u[:, k0 + 1:k0 + lf + 1].T @ g1
+        if last:
+            F[lf:L] = 0.0
+        kernels.modal_recursion(pr, pi, F[:L], E[:L], er, ei)
+        np.matmul(out, E[:L].T, out=y[:, k0:k1])
+    # the recursion has stepped once past the last sample: its state is E's last row
+    eta_end = E[L - 1, :n] + 1j * E[L - 1, n:]
+    return y, eta_end
+
+
 def simulate_modal(mf: ModalForm, B: np.ndarray, C: np.ndarray, u: np.ndarray, dt: float,
                    hold: str, x0: np.ndarray, keep_states: bool = False,
                    engine: str = "auto", eta_start=None, return_modal_state: bool = False):
@@ -119,15 +157,11 @@ def simulate_modal(mf: ModalForm, B: np.ndarray, C: np.ndarray, u: np.ndarray, d
             raise ImportError("the compiled engine needs numba: pip install 'mixervib[fast]'")
         foh = hold == "foh"
         a0 = ((g0 - g1) if foh else g0)[:, None] * Bm
-        a1 = g1[:, None] * Bm if foh else np.zeros_like(Bm)
-        cv = np.ascontiguousarray((C @ mf.V[:, mf.keep]) * mf.weight[None, :])
-        y = np.empty((C.shape[0], u.shape[1]))
-        eta0 = (np.ascontiguousarray(mf.Vinv[mf.keep] @ x0) if eta_start is None
-                else np.ascontiguousarray(eta_start, dtype=complex))
-        eta_end = np.empty(lam.size, dtype=complex)
-        kernels.modal_loop(np.ascontiguousarray(phi), np.ascontiguousarray(a0),
-                           np.ascontiguousarray(a1), cv, eta0,
-                           np.ascontiguousarray(u, dtype=float), y, foh, eta_end)
+        a1 = g1[:, None] * Bm if foh else None
+        cv = (C @ mf.V[:, mf.keep]) * mf.weight[None, :]
+        eta0 = (mf.Vinv[mf.keep] @ x0 if eta_start is None
+                else np.asarray(eta_start, dtype=complex))
+        y, eta_end = _blocked_recursion(phi, a0, a1, cv, eta0, np.asarray(u, dtype=float))
         if return_modal_state:
             return y, eta_end
         return y, None

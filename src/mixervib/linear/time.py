@@ -150,7 +150,9 @@ def _sample(signal, t: np.ndarray, name: str) -> np.ndarray:
         raise AnalysisInputError(
             f"input {name!r} has {u.size} samples; accepted: one per time sample ({t.size})"
         )
-    if not np.all(np.isfinite(u)):
+    # the sum is finite for finite samples (barring overflow near 1e308, which the exact
+    # test below then rules on) and costs a quarter of an elementwise test
+    if not np.isfinite(u.sum()) and not np.all(np.isfinite(u)):
         raise AnalysisInputError(f"input {name!r} has non-finite samples")
     return u
 
@@ -215,16 +217,23 @@ def simulate(
     out_names = list(ss.outputs) if outputs is None else _names(outputs)
     rows = [ss.output_index(o) for o in out_names]
 
-    u = np.zeros((len(ss.inputs), t.size))
+    u = np.empty((len(ss.inputs), t.size))
+    written = set()
     for name, signal in inputs.items():
         for idx, gain, delay in input_terms(ss, name, speed_m_s):
             if delay == 0.0:
-                u[idx] += gain * _sample(signal, t, name)
+                sampled = _sample(signal, t, name)
             elif callable(signal):
-                u[idx] += gain * _sample(signal, t - delay, name)
+                sampled = _sample(signal, t - delay, name)
             else:
-                u[idx] += gain * np.interp(t - delay, t, _sample(signal, t, name),
-                                           left=0.0)
+                sampled = np.interp(t - delay, t, _sample(signal, t, name), left=0.0)
+            if idx in written:
+                u[idx] += sampled if gain == 1.0 else gain * sampled
+            else:  # the first signal into a row is written, not added (no zero pass)
+                np.multiply(sampled, gain, out=u[idx])
+                written.add(idx)
+    for idx in set(range(len(ss.inputs))) - written:
+        u[idx] = 0.0
 
     n_dof = ss.n_dof
     q0 = np.zeros(n_dof) if q0 is None else np.asarray(q0, dtype=float)

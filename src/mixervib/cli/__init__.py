@@ -26,6 +26,7 @@ from mixervib.cli.model import (
     cmd_statespace,
     cmd_verify,
 )
+from mixervib.cli.study import add_study_commands
 from mixervib.errors import MixervibError
 
 
@@ -193,6 +194,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-report", action="store_true", help="skip the HTML report")
     p.add_argument("--fem-base-size", type=float, default=0.14, metavar="M",
                    help="coarsest mesh size of the report's FE convergence study, m")
+    add_study_commands(sub)
     return ap
 
 def _showwarning(message, category, filename, lineno, file=None, line=None):

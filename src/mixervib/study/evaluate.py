@@ -1,0 +1,327 @@
+"""One chunk of a study, evaluated with stacked arrays (no Python loop per case).
+
+For the cases of a chunk, grouped by load case: the symbolic assembly evaluated with
+parameter arrays (:func:`mixervib.linear.batch.stacked_matrices`), stacked symmetric
+eigenproblems for the undamped modes, one stacked eigen-decomposition of the 13-state
+IFF closed loop (the passive seat is g = 0, where the integrator state is not observed)
+for poles, damping and the residue-form frequency responses.
+
+The integrator's pole at the origin is left out of stability: for g > 0 it is the
+uncontrollable drift of the pure integrator (:func:`mixervib.control.performance.stability`
+proves it case by case with a PBH test), for g = 0 an unobserved state.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mixervib.study.spec import CONTROL_PARAMETERS, METRIC_COLUMNS, Study
+
+INPUTS = ("road_front", "road_rear", "seat_actuator")
+OUTPUTS = ("seat_disp", "seat_acc", "seat_rel_disp", "front_susp_defl", "rear_susp_defl",
+           "seat_leg_force")
+WINDOW_POINTS = 801  # log grid over 0.5 to 2 x mode 1, as the single-case API
+RIDE_POINTS = 3000  # the spectral ride route's grid
+SUB_BATCH = 32  # cases per frequency-response block (bounds the memory of a chunk)
+GOLDEN_STEPS = 48  # golden-section refinement of each peak: 0.618^48 ~ 1e-10 of a step
+
+
+def _load_case_params(study: Study, name: str):
+    from mixervib.params.loading import load_case
+
+    base = study.base_params()
+    return base if name == "as-given" else load_case(base, name)
+
+
+def _range_errors(values: dict[str, np.ndarray], n: int) -> list[str | None]:
+    """A reason per case where a sampled value is outside its parameter's range."""
+    from mixervib.params.schema import SPEC_BY_NAME
+
+    reasons: list[str | None] = [None] * n
+    for name, v in values.items():
+        spec = SPEC_BY_NAME.get(name)
+        if spec is None:
+            lo, inclusive, hi, accepted = 0.0, True, math.inf, ">= 0 rad/s"
+        else:
+            lo, inclusive, hi, accepted = (spec.lower, spec.lower_inclusive, spec.upper,
+                                           spec.accepted())
+        bad = (v < lo) | ((v == lo) & (not inclusive)) | (v > hi) | ~np.isfinite(v)
+        for k in np.flatnonzero(bad):
+            if reasons[k] is None:
+                reasons[k] = f"{name} = {v[k]:g} is outside its range {accepted}"
+    return reasons
+
+
+def _closed_loop(model, mats, gain):
+    """Stacked IFF closed loops (total leg force, pure integrator) for INPUTS[:2].
+
+    Returns A (nv, n+1, n+1), B (nv, n+1, 2), C (nv, p+1, n+1) with ``actuator_force``
+    as the last output row, D (nv, p+1, 2).
+    """
+    from mixervib.linear.batch import state_matrices
+
+    nv = gain.size
+    A, B, C, D = state_matrices(mats, [model.inputs.index(i) for i in INPUTS],
+                                np.array([model.outputs.index(o) for o in OUTPUTS]))
+    n = A.shape[1]
+    a = 2  # the actuator column in INPUTS
+    s = OUTPUTS.index("seat_leg_force")
+    g = gain[:, None]
+    Acl = np.zeros((nv, n + 1, n + 1))
+    Acl[:, :n, :n] = A
+    Acl[:, :n, n] = -g * B[:, :, a]
+    Acl[:, n, :n] = C[:, s, :]
+    Acl[:, n, n] = -gain * D[:, s, a]
+    Bcl = np.concatenate([B[:, :, :2], D[:, s:s + 1, :2]], axis=1)
+    Ccl = np.zeros((nv, len(OUTPUTS) + 1, n + 1))
+    Ccl[:, :-1, :n] = C
+    Ccl[:, :-1, n] = -g * D[:, :, a]
+    Ccl[:, -1, n] = -gain
+    Dcl = np.zeros((nv, len(OUTPUTS) + 1, 2))
+    Dcl[:, :-1] = D[:, :, :2]
+    return Acl, Bcl, Ccl, Dcl
+
+
+class _Modal:
+    """Stacked eigen-decomposition of closed loops, and residue-form responses."""
+
+    def __init__(self, A, B, C, D):
+        self.ev, V = np.linalg.eig(A)
+        self.V = V
+        Vinv = np.linalg.inv(V)
+        self.left = C @ V  # (nv, p, n)
+        self.right = Vinv @ B  # (nv, n, m)
+        self.D = D
+
+    def response(self, rows, weights, omega, delays=None):
+        """H[v, row, w] for the inputs combined with ``weights`` (m,) (each delayed by
+        ``delays[v, input]`` s when given), at per-case grids ``omega`` (nv, nw)."""
+        s = 1j * omega[:, None, :]
+        res = 1.0 / (s - self.ev[:, :, None])  # (nv, n, nw)
+        out = np.zeros((omega.shape[0], len(rows), omega.shape[1]), dtype=complex)
+        for i, wt in enumerate(weights):
+            if wt == 0:
+                continue
+            r = self.left[:, rows, :] * self.right[:, None, :, i]  # (nv, p, n)
+            h = np.matmul(r, res) + self.D[:, rows, i][:, :, None]
+            if delays is not None:
+                h = h * np.exp(-s * delays[:, i][:, None, None])
+            out += wt * h
+        return out
+
+
+def _peak(modal: _Modal, row: int, lo, hi):
+    """max |T| over [lo, hi] per case: the log grid, then golden-section refinement."""
+    w = np.geomspace(lo, hi, WINDOW_POINTS, axis=1)  # (nv, WINDOW_POINTS)
+    m = np.abs(modal.response([row], (1.0, 1.0), w)[:, 0])
+    k = np.argmax(m, axis=1)
+    idx = np.arange(w.shape[0])
+    a = w[idx, np.maximum(k - 1, 0)]
+    b = w[idx, np.minimum(k + 1, WINDOW_POINTS - 1)]
+    best, where = m[idx, k], w[idx, k]
+    ratio = (math.sqrt(5) - 1) / 2
+
+    def mag(x):
+        return np.abs(modal.response([row], (1.0, 1.0), x[:, None])[:, 0, 0])
+
+    c, d = b - ratio * (b - a), a + ratio * (b - a)
+    fc, fd = mag(c), mag(d)
+    for _ in range(GOLDEN_STEPS):
+        left = fc > fd  # the maximum lies in [a, d]
+        b = np.where(left, d, b)
+        a = np.where(left, a, c)
+        c_new, d_new = b - ratio * (b - a), a + ratio * (b - a)
+        fc, fd = mag(c_new), mag(d_new)
+        c, d = c_new, d_new
+    x = 0.5 * (a + b)
+    fx = mag(x)
+    better = fx > best
+    return np.where(better, fx, best), np.where(better, x, where)
+
+
+def _damping(modal: _Modal, m_diag: np.ndarray, seat: int):
+    """Seat-mode damping ratio (the pole most in the seat; 1 when real) and the least
+    damping ratio of the oscillatory poles, leaving out the integrator's pole."""
+    ev = modal.ev
+    n_dof = m_diag.shape[1]
+    scale = np.maximum(np.abs(ev).max(axis=1, keepdims=True), 1.0)
+    origin = np.zeros_like(ev, dtype=bool)
+    origin[np.arange(ev.shape[0]), np.argmin(np.abs(ev), axis=1)] = True
+    q = np.abs(modal.V[:, :n_dof, :]) ** 2 * m_diag[:, :, None]
+    share = q[:, seat, :] / np.maximum(q.sum(axis=1), 1e-300)
+    share[origin] = -1.0
+    k = np.argmax(share, axis=1)
+    lam = ev[np.arange(ev.shape[0]), k]
+    zeta_seat = np.where(np.abs(lam.imag) < 1e-9 * np.abs(lam), 1.0, -lam.real / np.abs(lam))
+    osc = (ev.imag > 1e-9 * np.abs(ev)) & ~origin
+    zeta = np.where(osc, -ev.real / np.maximum(np.abs(ev), 1e-300), np.inf)
+    max_re = np.where(origin, -np.inf, ev.real).max(axis=1)
+    stable = max_re < -1e-14 * scale[:, 0]
+    return zeta_seat, zeta.min(axis=1), stable, max_re
+
+
+def _ride(study: Study, model, mats, gain, wheelbase):
+    """Spectral ride metrics per case (the route of :func:`mixervib.comfort.ride.ride`,
+    without engine and drum harmonics)."""
+    from mixervib.comfort.ride import N_MIN
+    from mixervib.comfort.weighting import WEIGHTINGS
+    from mixervib.excitation.road import class_level, road_psd
+
+    v = study.speed_kmh / 3.6
+    f = np.geomspace(max(N_MIN * v, 0.02), 200.0, RIDE_POINTS)
+    gz = road_psd(f / v, class_level(study.road_class)) / v
+    w2 = WEIGHTINGS["Wk"].magnitude(f) ** 2
+    rows = [OUTPUTS.index(o) for o in ("seat_acc", "seat_disp", "seat_rel_disp",
+                                       "front_susp_defl", "rear_susp_defl")] + [len(OUTPUTS)]
+    nv = gain.size
+    out = {c: np.empty(nv) for c in METRIC_COLUMNS["ride"]}
+    for k0 in range(0, nv, SUB_BATCH):
+        sl = slice(k0, min(nv, k0 + SUB_BATCH))
+        A, B, C, D = _closed_loop(model, {k: x[sl] for k, x in mats.items()}, gain[sl])
+        modal = _Modal(A, B, C, D)
+        nb = gain[sl].size
+        delays = np.zeros((nb, 2))
+        delays[:, 1] = wheelbase[sl] / v
+        H = modal.response(rows, (1.0, 1.0), np.broadcast_to(2 * np.pi * f, (nb, f.size)),
+                           delays)
+        psd = np.abs(H) ** 2 * gz
+        a_w = np.sqrt(np.trapezoid(w2 * psd[:, 0], f, axis=1))
+        out["a_w_rms"][sl] = a_w
+        out["a8"][sl] = a_w * math.sqrt(study.exposure_h / 8.0)
+        for j, col in enumerate(("seat_disp_rms_m", "seat_rel_disp_rms_m",
+                                 "front_susp_defl_rms_m", "rear_susp_defl_rms_m",
+                                 "actuator_force_rms_n"), start=1):
+            out[col][sl] = np.sqrt(np.trapezoid(psd[:, j], f, axis=1))
+    return out
+
+
+def evaluate_cases(study: Study, cases) -> dict[str, list]:
+    """Inputs, metrics, ``status`` and ``error`` of the study's ``cases`` (indices).
+
+    A case whose sampled values are outside their ranges is ``invalid``; one whose
+    closed loop has a pole in the right half-plane is ``unstable`` (its modes are kept,
+    its frequency-domain metrics are null); ``failed`` marks a numerical failure.
+    """
+    from mixervib.linear.batch import stacked_matrices
+    from mixervib.lumped.halfcar import HalfCar
+
+    table = study.case_table(cases)
+    n = table["case"].size
+    cols: dict[str, np.ndarray] = {"case": table["case"]}
+    for g in study.grids:
+        cols[g.name] = table[g.name]
+    cols["load_case"] = table["load_case"]
+    for d in study.distributions:
+        cols[d.name] = np.empty(n)
+    metric_cols = [c for m in study.metrics for c in METRIC_COLUMNS[m]]
+    for c in metric_cols:
+        cols[c] = np.full(n, np.nan)
+    status = np.array(["ok"] * n, dtype=object)
+    errors = np.array([None] * n, dtype=object)
+
+    for lc in study.load_cases:
+        sel = np.flatnonzero(table["load_case"] == lc)
+        if not sel.size:
+            continue
+        params = _load_case_params(study, lc)
+        base = params.to_dict(resolved=True)
+        values: dict[str, np.ndarray] = {}
+        gain = np.zeros(sel.size)
+        for g in study.grids:
+            if g.name in CONTROL_PARAMETERS:
+                gain = table[g.name][sel].astype(float)
+            else:
+                values[g.name] = table[g.name][sel].astype(float)
+        for d in study.distributions:
+            x = d.sample(table[f"u_{d.name}"][sel], base.get(d.name))
+            cols[d.name][sel] = x
+            if d.name in CONTROL_PARAMETERS:
+                gain = x
+            else:
+                values[d.name] = x
+        reasons = _range_errors({**values, **({"iff_gain": gain})}, sel.size)
+        ok = np.array([r is None for r in reasons])
+        for k, r in zip(sel, reasons, strict=True):
+            if r is not None:
+                status[k], errors[k] = "invalid", r
+        idx = sel[ok]
+        if not idx.size:
+            continue
+        vals = {k: v[ok] for k, v in values.items()} or {"m_P": np.full(idx.size,
+                                                                         base["m_P"])}
+        g_ok = gain[ok]
+        car = HalfCar(params)
+        mats = stacked_matrices(car, vals)
+        _evaluate_group(study, car, mats, g_ok, vals, base, idx, cols, status, errors)
+
+    cols["status"] = status
+    cols["error"] = errors
+    if study.constraints:
+        feasible = status == "ok"
+        for c in study.constraints:
+            margin = c.margin(cols[c.metric].astype(float))
+            cols[f"margin_{c.metric}"] = margin
+            feasible &= np.nan_to_num(margin, nan=-1.0) >= 0
+        cols["feasible"] = feasible
+    out = {k: (v.tolist() if isinstance(v, np.ndarray) else list(v)) for k, v in cols.items()}
+    if "iff_stable" in out:  # a flag, null where the case was not evaluated
+        out["iff_stable"] = [None if x != x else bool(x) for x in out["iff_stable"]]
+    # NaN marks "not evaluated": null in the results
+    for k in metric_cols:
+        if k != "iff_stable":
+            out[k] = [None if x != x else x for x in out[k]]
+    return out
+
+
+def _evaluate_group(study, car, mats, gain, vals, base, idx, cols, status, errors):
+    from mixervib.linear.batch import batched_modes
+
+    metrics = study.metrics
+    with np.errstate(all="ignore"):
+        omega = batched_modes(mats["M"], mats["K"])
+    if "modes" in metrics:
+        for j in range(6):
+            cols[f"omega_{j + 1}_rad_s"][idx] = omega[:, j]
+    need_loop = any(m in metrics for m in ("modes", "transmissibility", "iff", "ride"))
+    if not need_loop:
+        return
+    modal = _Modal(*_closed_loop(car.model, mats, gain))
+    m_diag = np.einsum("vii->vi", mats["M"])
+    zeta_seat, zeta_min, stable, max_re = _damping(modal, m_diag, car.dofs.index("seat"))
+    finite = np.all(np.isfinite(modal.ev), axis=1) & np.all(np.isfinite(omega), axis=1)
+    if "modes" in metrics:
+        cols["zeta_seat"][idx] = zeta_seat
+        cols["zeta_min"][idx] = zeta_min
+    if "iff" in metrics:
+        cols["iff_stable"][idx] = stable.astype(float)
+    for k, good, st, re in zip(idx, finite, stable, max_re, strict=True):
+        if not good:
+            status[k], errors[k] = "failed", "the eigenvalues are not finite"
+        elif not st:
+            status[k], errors[k] = "unstable", (f"closed loop unstable: a pole with real "
+                                                f"part {re:.3g} 1/s")
+    go = finite & stable
+    if not go.any():
+        return
+    gi = idx[go]
+    sub = {k: v[go] for k, v in mats.items()}
+    w1 = omega[go, 0]
+    lo, hi = 0.5 * w1, 2.0 * w1
+    row = OUTPUTS.index("seat_disp")
+    if "transmissibility" in metrics or "iff" in metrics:
+        active = _Modal(*_closed_loop(car.model, sub, gain[go]))
+        peak_a, where_a = _peak(active, row, lo, hi)
+        if "transmissibility" in metrics:
+            cols["peak_transmissibility"][gi] = peak_a
+            cols["peak_transmissibility_rad_s"][gi] = where_a
+        if "iff" in metrics:
+            passive = _Modal(*_closed_loop(car.model, sub, np.zeros(gi.size)))
+            peak_p, _ = _peak(passive, row, lo, hi)
+            cols["iff_peak_reduction_db"][gi] = 20 * np.log10(peak_p / peak_a)
+    if "ride" in metrics:
+        wheelbase = (vals.get("L_F", np.full(len(idx), base["L_F"]))
+                     + vals.get("L_R", np.full(len(idx), base["L_R"])))[go]
+        for c, v in _ride(study, car.model, sub, gain[go], wheelbase).items():
+            cols[c][gi] = v

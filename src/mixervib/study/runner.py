@@ -1,0 +1,254 @@
+"""Run a study chunk by chunk, here or on a Dask cluster, into one Parquet file.
+
+While it runs, each finished chunk is written atomically (temporary file, then rename)
+to ``RESULTS.parquet.parts/chunk-NNNNNN.parquet`` with a manifest naming the study's
+digest; at the end the parts are joined, in case order, into ``RESULTS.parquet``
+(atomically) and removed. A run killed at any moment leaves only whole chunks, and
+``resume=True`` evaluates the missing ones only: the final file is the same, case for
+case, as that of an uninterrupted run. Timings and hosts go to ``RESULTS.parquet.log``
+(JSON lines), never into the results, so the same study gives the same file wherever
+it ran.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from mixervib.files import atomic_path, write_text
+from mixervib.study.spec import Study, StudyError
+
+
+def _pyarrow():
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise StudyError("sweeps write Parquet through pyarrow: pip install "
+                         "'mixervib[study]'") from None
+    return pa, pq
+
+
+def schema(study: Study):
+    """The results' columns and types (inputs, metrics, status, error)."""
+    pa, _ = _pyarrow()
+    fields = [pa.field("case", pa.int64()), pa.field("chunk", pa.int64())]
+    fields += [pa.field(g.name, pa.float64()) for g in study.grids]
+    fields.append(pa.field("load_case", pa.string()))
+    fields += [pa.field(d.name, pa.float64()) for d in study.distributions]
+    for c in study.metric_columns:
+        kind = pa.bool_() if c in ("iff_stable", "feasible") else pa.float64()
+        fields.append(pa.field(c, kind))
+    fields += [pa.field("status", pa.string()), pa.field("error", pa.string())]
+    return pa.schema(fields, metadata={"mixervib_study_digest": study.digest()})
+
+
+def chunk_cases(study: Study, chunk: int) -> range:
+    return range(chunk * study.chunk_size, min(study.n_cases, (chunk + 1) * study.chunk_size))
+
+
+def evaluate_chunk(study_dict: dict, chunk: int) -> tuple[int, dict, dict]:
+    """One unit of work (what a Dask worker runs): ``(chunk, columns, log entry)``."""
+    from mixervib.study.evaluate import evaluate_cases
+
+    study = Study.from_dict(study_dict)
+    t0 = time.perf_counter()
+    cols = evaluate_cases(study, chunk_cases(study, chunk))
+    cols["chunk"] = [chunk] * len(cols["case"])
+    log = {"chunk": chunk, "cases": len(cols["case"]), "seconds": time.perf_counter() - t0,
+           "host": socket.gethostname(), "pid": os.getpid()}
+    return chunk, cols, log
+
+
+class Progress:
+    """A one-line progress bar on stderr: cases done, rate, time left."""
+
+    def __init__(self, total: int, done: int = 0, stream=None, enabled: bool = True):
+        self.total, self.done, self.start_done = total, done, done
+        self.t0 = time.perf_counter()
+        self.stream = stream or sys.stderr
+        self.enabled = enabled
+
+    def update(self, n: int):
+        self.done += n
+        if not self.enabled:
+            return
+        dt = max(time.perf_counter() - self.t0, 1e-9)
+        rate = (self.done - self.start_done) / dt
+        left = (self.total - self.done) / rate if rate > 0 else float("inf")
+        width = 30
+        fill = int(width * self.done / max(self.total, 1))
+        self.stream.write(f"\r[{'#' * fill}{'.' * (width - fill)}] {self.done}/{self.total} "
+                          f"cases, {rate:,.0f} cases/s, {left:,.0f} s left   ")
+        if self.done >= self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _parts_dir(out: Path) -> Path:
+    return out.with_name(out.name + ".parts")
+
+
+def _write_part(parts: Path, study: Study, chunk: int, cols: dict):
+    pa, pq = _pyarrow()
+    sch = schema(study)
+    table = pa.table({f.name: pa.array(cols[f.name], type=f.type) for f in sch}, schema=sch)
+    target = parts / f"chunk-{chunk:06d}.parquet"
+    with atomic_path(target) as tmp:
+        pq.write_table(table, tmp)
+
+
+def _done_chunks(parts: Path) -> set[int]:
+    return {int(p.stem.split("-")[1]) for p in parts.glob("chunk-*.parquet")}
+
+
+def sweep(study: Study, out: str | Path, scheduler: str = "local", workers: int | None = None,
+          resume: bool = False, progress: bool = True,
+          on_chunk: Callable[[int], None] | None = None) -> dict:
+    """Evaluate every case of ``study`` into the Parquet file ``out``.
+
+    Parameters
+    ----------
+    scheduler : str
+        ``local`` (this process, the batched engine) or a Dask scheduler address
+        (``tcp://host:8786``).
+    workers : int, optional
+        Start a Dask LocalCluster of this many worker processes (with ``local``).
+    resume : bool
+        Continue a run into the same ``out``: evaluate only the chunks not yet written.
+    on_chunk : callable, optional
+        Called with each chunk index once it is written (tests, progress hooks).
+
+    Returns
+    -------
+    dict
+        ``{"output", "cases", "chunks", "evaluated_chunks", "status_counts", "seconds"}``.
+    """
+    out = Path(out)
+    parts = _parts_dir(out)
+    manifest = parts / "manifest.json"
+    digest = study.digest()
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or not 1 <= workers <= 512):
+        raise StudyError(f"workers = {workers!r}; accepted: 1 to 512")
+    if scheduler != "local" and not str(scheduler).startswith(("tcp://", "tls://", "inproc://",
+                                                               "ucx://")):
+        raise StudyError(f"scheduler = {scheduler!r}; accepted: local or an address such as "
+                         "tcp://host:8786")
+    _pyarrow()
+    if out.exists() and not resume:
+        raise StudyError(f"{out} exists; accepted: another output, or --resume to finish it")
+    if out.exists() and resume:
+        _, pq = _pyarrow()
+        meta = pq.read_schema(out).metadata or {}
+        if meta.get(b"mixervib_study_digest", b"").decode() != digest:
+            raise StudyError(f"{out} holds the results of another study; accepted: a new "
+                             "output file")
+        return _summary(out, study, 0, 0.0)
+    if parts.exists():
+        if not resume:
+            raise StudyError(f"{parts} holds an unfinished run; accepted: --resume to finish "
+                             "it, or remove it")
+        try:
+            old = json.loads(manifest.read_text())
+        except (OSError, ValueError):
+            old = {}
+        if old.get("digest") != digest:
+            raise StudyError(f"{parts} belongs to another study (or to an edited one); "
+                             "accepted: remove it, or another output file")
+    parts.mkdir(parents=True, exist_ok=True)
+    write_text(manifest, json.dumps({"digest": digest, "chunks": study.n_chunks,
+                                     "cases": study.n_cases}))
+    done = _done_chunks(parts) if resume else set()
+    todo = [c for c in range(study.n_chunks) if c not in done]
+    bar = Progress(study.n_cases, sum(len(chunk_cases(study, c)) for c in done),
+                   enabled=progress)
+    log_path = out.with_name(out.name + ".log")
+    t0 = time.perf_counter()
+    with open(log_path, "a", encoding="utf-8") as log:
+        def finished(chunk, cols, entry):
+            _write_part(parts, study, chunk, cols)
+            entry["scheduler"] = scheduler if workers is None else f"LocalCluster({workers})"
+            log.write(json.dumps(entry) + "\n")
+            log.flush()
+            bar.update(len(cols["case"]))
+            if on_chunk is not None:
+                on_chunk(chunk)
+
+        if scheduler == "local" and workers is None:
+            sd = study.to_dict()
+            for c in todo:
+                finished(*evaluate_chunk(sd, c))
+        else:
+            _run_dask(study, todo, scheduler, workers, finished)
+    _join(parts, out, study)
+    return _summary(out, study, len(todo), time.perf_counter() - t0)
+
+
+def _run_dask(study: Study, todo: list[int], scheduler: str, workers, finished):
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise StudyError("the Dask executor needs dask.distributed: pip install "
+                         "'mixervib[study]'") from None
+    cluster = None
+    if scheduler == "local":
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        sd = study.to_dict()
+        futures = [client.submit(evaluate_chunk, sd, c, key=f"mixervib-chunk-{c}-"
+                                 f"{study.digest()}", pure=False) for c in todo]
+        for fut in as_completed(futures):
+            finished(*fut.result())
+            fut.release()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _join(parts: Path, out: Path, study: Study):
+    pa, pq = _pyarrow()
+    files = sorted(parts.glob("chunk-*.parquet"))
+    chunks = _done_chunks(parts)
+    missing = set(range(study.n_chunks)) - chunks
+    if missing:
+        raise StudyError(f"chunks {sorted(missing)[:5]} are missing from {parts}; accepted: "
+                         "run again with --resume")
+    table = pa.concat_tables([pq.read_table(f) for f in files]).sort_by("case")
+    table = table.replace_schema_metadata(schema(study).metadata)
+    with atomic_path(out) as tmp:
+        pq.write_table(table, tmp)
+    for f in parts.iterdir():
+        f.unlink()
+    parts.rmdir()
+
+
+def _summary(out: Path, study: Study, evaluated: int, seconds: float) -> dict:
+    _, pq = _pyarrow()
+    status = pq.read_table(out, columns=["status"]).column("status").to_pylist()
+    counts = {s: status.count(s) for s in sorted(set(status))}
+    return {"output": str(out), "cases": study.n_cases, "chunks": study.n_chunks,
+            "evaluated_chunks": evaluated, "status_counts": counts, "seconds": seconds}
+
+
+def read_results(path: str | Path) -> dict[str, list]:
+    """The columns of a results file as lists (no pandas needed)."""
+    _, pq = _pyarrow()
+    p = Path(path)
+    if not p.exists():
+        raise StudyError(f"results file {str(p)!r} does not exist")
+    try:
+        table = pq.read_table(p)
+    except Exception as exc:  # pyarrow raises several types for a non-Parquet file
+        raise StudyError(f"{str(p)!r} is not a Parquet results file: {exc}") from None
+    return {name: table.column(name).to_pylist() for name in table.column_names}

@@ -1,0 +1,298 @@
+"""Design studies: the batched engine against the single-case API, the study file's
+checks, kill and resume (a process, a Dask worker), optimisation and the report."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pyarrow")
+
+from mixervib.study.evaluate import evaluate_cases  # noqa: E402
+from mixervib.study.runner import read_results, sweep  # noqa: E402
+from mixervib.study.spec import StudyError, parse_study, read_study  # noqa: E402
+
+GRID = """
+[study]
+preset = "typical"
+load_cases = ["empty", "full"]
+chunk_size = {chunk}
+[parameters]
+k_P = {{ grid = [40e3, 120e3], num = 3 }}
+iff_gain = {{ values = [0.0, 20.0] }}
+{extra}
+[analyses]
+metrics = ["modes", "transmissibility", "iff", "ride"]
+[ride]
+road_class = "C"
+speed_kmh = 60.0
+[[constraints]]
+metric = "seat_rel_disp_rms_m"
+max = 0.0075
+"""
+
+SCATTER = """
+[sampling]
+method = "lhs"
+n = {n}
+[parameters.m_V]
+distribution = "uniform"
+relative = 0.2
+[parameters.k_F]
+distribution = "normal"
+mean = 1.5e6
+std = 2e5
+low = 1e6
+high = 2e6
+"""
+
+
+def _study(tmp_path, chunk=5, n=None, name="study.toml"):
+    extra = "" if n is None else SCATTER.format(n=n)
+    path = tmp_path / name
+    path.write_text(GRID.format(chunk=chunk, extra=extra))
+    return path
+
+
+def test_grid_study_equals_the_single_case_api(tmp_path):
+    import mixervib as mv
+    from mixervib.comfort.ride import ride
+    from mixervib.control.iff import IFFController, closed_loop
+    from mixervib.control.performance import peak_in_window
+    from mixervib.control.robustness import seat_mode_damping
+    from mixervib.params.loading import load_case
+
+    study = read_study(_study(tmp_path))
+    r = evaluate_cases(study, range(study.n_cases))
+    assert study.n_cases == 12 and r["case"] == list(range(12))
+    for k in range(study.n_cases):
+        p = replace(load_case(mv.load_params(preset="typical"), r["load_case"][k]),
+                    k_P=r["k_P"][k])
+        car = mv.HalfCar(p)
+        g = r["iff_gain"][k]
+        ss = car.state_space()
+        cl = closed_loop(ss, IFFController(g)) if g > 0 else ss
+        md = mv.modes(car)
+        w1 = md.omega_rad_s[0]
+        peak_p = peak_in_window(ss, 0.5 * w1, 2 * w1)[0]
+        peak_a = peak_in_window(cl, 0.5 * w1, 2 * w1)[0]
+        rd = ride(car, "C", 60.0, control="iff" if g > 0 else "none", gain=g)
+        ref = {f"omega_{j + 1}_rad_s": md.omega_rad_s[j] for j in range(6)}
+        ref.update(zeta_seat=seat_mode_damping(cl.A, car), peak_transmissibility=peak_a,
+                   iff_peak_reduction_db=20 * np.log10(peak_p / peak_a),
+                   a_w_rms=rd.exposure.a_w_rms, a8=rd.exposure.a8,
+                   seat_disp_rms_m=rd.seat_rms_disp_m)
+        for key, value in ref.items():
+            assert r[key][k] == pytest.approx(value, rel=1e-9, abs=1e-12), (key, k)
+        assert r["status"][k] == "ok" and r["iff_stable"][k] is True
+        assert r["feasible"][k] == (r["seat_rel_disp_rms_m"][k] <= 0.0075)
+
+
+def test_scattered_study_is_reproducible_and_cases_are_independent_of_chunking(tmp_path):
+    a = read_study(_study(tmp_path, chunk=7, n=6))
+    b = read_study(_study(tmp_path, chunk=50, n=6, name="b.toml"))
+    assert a.n_cases == 12 * 6 and a.digest() != b.digest()  # chunking is part of a study
+    ra = evaluate_cases(a, range(a.n_cases))
+    rb = evaluate_cases(b, range(30, 45))
+    for key in ("m_V", "k_F", "a_w_rms", "omega_1_rad_s"):
+        assert ra[key][30:45] == rb[key]
+    m_v = np.array(ra["m_V"])
+    assert np.all((m_v > 0) & np.isfinite(m_v))
+    k_f = np.array(ra["k_F"])
+    assert k_f.min() >= 1e6 and k_f.max() <= 2e6
+
+
+def test_an_invalid_sample_is_recorded_with_its_reason_and_the_study_goes_on(tmp_path):
+    text = GRID.format(chunk=10, extra="").replace(
+        "[analyses]", "[sampling]\nn = 8\nmethod = \"random\"\n[parameters.k_P]\n"
+        "distribution = \"normal\"\nmean = 2e4\nstd = 4e4\nlow = -1e5\nhigh = 1e5\n"
+        "[analyses]").replace("k_P = { grid = [40e3, 120e3], num = 3 }\n", "")
+    study = parse_study(text)
+    r = evaluate_cases(study, range(study.n_cases))
+    bad = [k for k, v in enumerate(r["k_P"]) if v <= 0]
+    assert bad and all(r["status"][k] == "invalid" for k in bad)
+    assert all("k_P" in r["error"][k] and "outside its range" in r["error"][k] for k in bad)
+    assert all(r["a_w_rms"][k] is None for k in bad)
+    good = [k for k in range(study.n_cases) if k not in bad]
+    assert all(r["status"][k] == "ok" and r["a_w_rms"][k] > 0 for k in good)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (("k_P = {", "kP = {"), "parameters.kP: unknown parameter (did you mean k_P?)"),
+    (("grid = [40e3, 120e3], num = 3", "grid = [40e3, 40e3], num = 3"), "empty range"),
+    (("iff_gain = { values = [0.0, 20.0] }", "iff_gain = { values = [] }"), "empty list"),
+    (("iff_gain = { values = [0.0, 20.0] }",
+      "k_F = { distribution = \"normal\", mean = 1e6, std = 1e5 }"),
+     "a normal distribution without bounds for k_F"),
+    (("metrics = [", "metrics = [\"modez\", "), "metric 'modez'"),
+    (("max = 0.0075", "maxx = 0.0075"), "unknown entry 'maxx'"),
+])
+def test_bad_study_files_are_one_clear_line_before_any_work(tmp_path, edit, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(GRID.format(chunk=5, extra="").replace(*edit))
+    out = tmp_path / "r.parquet"
+    proc = subprocess.run([sys.executable, "-m", "mixervib.cli", "sweep", str(path), "-o",
+                           str(out)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0], proc.stderr
+    assert not out.exists() and not (tmp_path / "r.parquet.parts").exists()
+
+
+def test_sweep_writes_one_row_a_case_without_timing_columns(tmp_path):
+    study = read_study(_study(tmp_path, chunk=5))
+    out = tmp_path / "r.parquet"
+    summary = sweep(study, out, progress=False)
+    assert summary["cases"] == 12 and summary["chunks"] == 3
+    r = read_results(out)
+    assert r["case"] == list(range(12))
+    assert not any(("time" in c or "host" in c or "second" in c) for c in r)
+    ref = evaluate_cases(study, range(12))
+    assert r["a_w_rms"] == ref["a_w_rms"]
+    log = [json.loads(x) for x in (tmp_path / "r.parquet.log").read_text().splitlines()]
+    assert sorted(e["chunk"] for e in log) == [0, 1, 2] and all(e["seconds"] > 0 for e in log)
+    with pytest.raises(StudyError, match="exists"):
+        sweep(study, out, progress=False)
+    assert sweep(study, out, resume=True, progress=False)["evaluated_chunks"] == 0
+
+
+def _tables_equal(a, b):
+    import pyarrow.parquet as pq
+
+    ta, tb = pq.read_table(a), pq.read_table(b)
+    assert ta.schema.equals(tb.schema)
+    assert ta.equals(tb)
+
+
+def test_killed_sweep_resumes_to_the_same_file(tmp_path):
+    path = _study(tmp_path, chunk=3, n=8)
+    study = read_study(path)
+    ref = tmp_path / "ref.parquet"
+    sweep(study, ref, progress=False)
+    out = tmp_path / "r.parquet"
+    parts = tmp_path / "r.parquet.parts"
+    proc = subprocess.Popen([sys.executable, "-m", "mixervib.cli", "sweep", str(path), "-o",
+                             str(out), "--quiet"], stderr=subprocess.PIPE)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(parts.glob("chunk-*.parquet"))) < 3:
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    written = len(list(parts.glob("chunk-*.parquet")))
+    assert not out.exists() and 3 <= written < study.n_chunks, written
+    with pytest.raises(StudyError, match="unfinished run"):
+        sweep(study, out, progress=False)
+    summary = sweep(study, out, resume=True, progress=False)
+    assert summary["evaluated_chunks"] == study.n_chunks - written
+    _tables_equal(out, ref)
+    assert not parts.exists()
+
+
+def test_dask_local_cluster_survives_a_killed_worker(tmp_path):
+    pytest.importorskip("distributed")
+    from dask.distributed import Client, LocalCluster
+
+    study = read_study(_study(tmp_path, chunk=2, n=4))
+    ref = tmp_path / "ref.parquet"
+    sweep(study, ref, progress=False)
+    out = tmp_path / "dask.parquet"
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        pids = list(client.run(os.getpid).values())
+        assert len(pids) == 2
+        killed = []
+
+        def kill_one(chunk):
+            if not killed:
+                os.kill(pids[0], signal.SIGKILL)
+                killed.append(chunk)
+
+        done = {}
+        runner = threading.Thread(target=lambda: done.update(sweep(
+            study, out, scheduler=cluster.scheduler_address, progress=False,
+            on_chunk=kill_one)))
+        runner.start()
+        runner.join(timeout=240)
+        assert not runner.is_alive() and killed
+    assert done["evaluated_chunks"] == study.n_chunks
+    _tables_equal(out, ref)
+
+
+def test_sweep_with_workers_starts_a_local_cluster(tmp_path):
+    pytest.importorskip("distributed")
+    path = _study(tmp_path, chunk=6)
+    out = tmp_path / "w.parquet"
+    proc = subprocess.run([sys.executable, "-m", "mixervib.cli", "sweep", str(path), "-o",
+                           str(out), "--workers", "2", "--json", "--quiet"],
+                          capture_output=True, text=True, timeout=240)
+    assert proc.returncode == 0, proc.stderr
+    d = json.loads(proc.stdout)
+    assert {"output", "cases", "chunks", "evaluated_chunks", "status_counts"} <= set(d)
+    ref = tmp_path / "ref.parquet"
+    sweep(read_study(path), ref, progress=False)
+    _tables_equal(out, ref)
+
+
+def test_optimise_finds_the_grid_minimum(tmp_path):
+    from mixervib.study.optimise import optimise
+
+    text = """
+[study]
+preset = "typical"
+load_cases = ["empty", "full"]
+[parameters]
+c_P = { grid = [300.0, 8000.0], num = 2 }
+[analyses]
+metrics = ["transmissibility"]
+[optimise]
+objective = "peak_transmissibility"
+statistic = "max"
+variables = { c_P = [300.0, 8000.0] }
+"""
+    study = parse_study(text)
+    res = optimise(study)
+    scan = parse_study(text.replace("num = 2", "num = 400"))
+    r = evaluate_cases(scan, range(scan.n_cases))
+    worst = np.max(np.array(r["peak_transmissibility"]).reshape(400, 2), axis=1)
+    assert res.success
+    assert res.objective <= worst.min() * (1 + 1e-6)
+    grid_best = np.linspace(300.0, 8000.0, 400)[np.argmin(worst)]
+    assert res.variables["c_P"] == pytest.approx(grid_best, rel=0.05)
+
+
+def test_first_order_sobol_of_a_known_function():
+    from mixervib.study.report import first_order_sobol
+
+    x1, x2 = np.meshgrid(np.linspace(0, 1, 20), np.linspace(0, 1, 20), indexing="ij")
+    y = 3 * x1 + 0.0 * x2
+    res = {"case": list(range(400)), "k_P": x1.ravel().tolist(), "c_P": x2.ravel().tolist(),
+           "load_case": ["as-given"] * 400, "a_w_rms": y.ravel().tolist(),
+           "status": ["ok"] * 400, "error": [None] * 400}
+    s = first_order_sobol(res, "a_w_rms")
+    assert s["k_P"] == pytest.approx(1.0) and s["c_P"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_sweep_report_writes_plots_and_a_self_contained_page(tmp_path):
+    study = read_study(_study(tmp_path, chunk=12, n=3))
+    out = tmp_path / "r.parquet"
+    sweep(study, out, progress=False)
+    proc = subprocess.run([sys.executable, "-m", "mixervib.cli", "sweep-report", str(out),
+                           "-o", str(tmp_path / "rep"), "--json"],
+                          capture_output=True, text=True, timeout=240,
+                          env={**os.environ, "MPLBACKEND": "Agg"})
+    assert proc.returncode == 0, proc.stderr
+    d = json.loads(proc.stdout)
+    for name in ("metric_vs_parameters", "sensitivity", "feasible_region"):
+        for suffix in (".png", ".svg"):
+            assert (tmp_path / "rep" / f"{name}{suffix}").stat().st_size > 1000
+    html = (tmp_path / "rep" / "index.html").read_text()
+    assert html.count("data:image/png;base64,") == 3 and "src=\"http" not in html
+    assert d["cases"] == study.n_cases and set(d["sobol_first_order"]) >= {"k_P", "iff_gain"}
+    assert d["feasible_region"]["x"] == "k_P" and d["feasible_region"]["y"] == "iff_gain"

@@ -280,6 +280,103 @@ def fem_timings(params) -> list[dict]:
     return rows
 
 
+STUDY_BENCH = """
+[study]
+preset = "typical"
+load_cases = ["empty", "full"]
+chunk_size = 250
+seed = 7
+[sampling]
+method = "lhs"
+n = 50
+[parameters]
+k_P = { grid = [30e3, 120e3], num = 5 }
+c_P = { grid = [400.0, 2500.0], num = 2 }
+m_V = { distribution = "uniform", relative = 0.2 }
+k_F = { distribution = "uniform", relative = 0.2 }
+[analyses]
+metrics = ["modes", "transmissibility"]
+"""
+
+
+def case_study_throughput(repeat):
+    """Cases per second of the batched engine (modes + peak transmissibility) against a
+    Python loop over the single-case API (modes, closed loop, peak_in_window)."""
+    from dataclasses import replace
+
+    import mixervib as mv
+    from mixervib.control.performance import peak_in_window
+    from mixervib.params.loading import load_case
+    from mixervib.study.evaluate import evaluate_cases
+    from mixervib.study.spec import parse_study
+
+    study = parse_study(STUDY_BENCH)
+    cases = range(study.n_cases)
+    ours = timed(lambda: evaluate_cases(study, cases), max(1, repeat // 2))
+    loop_cases = range(0, study.n_cases, 10)  # every tenth case: the loop is slow
+    base_params = mv.load_params(preset="typical")
+
+    def single():
+        table = evaluate_cases(study, loop_cases)  # for the sampled inputs only
+        out = []
+        for k in range(len(table["case"])):
+            p = replace(load_case(base_params, table["load_case"][k]),
+                        **{n: table[n][k] for n in ("k_P", "c_P", "m_V", "k_F")})
+            car = mv.HalfCar(p)
+            w = mv.modes(car).omega_rad_s
+            out.append((w[0], peak_in_window(car.state_space(), 0.5 * w[0], 2 * w[0])[0]))
+        return out, table
+
+    t0 = time.perf_counter()
+    ref, table = single()
+    t_loop = (time.perf_counter() - t0) * study.n_cases / len(loop_cases)
+    got = np.array(ours[3]["peak_transmissibility"])[list(loop_cases)]
+    err = float(np.max(np.abs(got - np.array([r[1] for r in ref])) / np.array(
+        [r[1] for r in ref])))
+    r = row(f"study: modes + peak transmissibility, {study.n_cases:,} cases, batched",
+            ours, "loop of the single-case API (modes, peak_in_window)",
+            (t_loop, t_loop, t_loop), err, cases_per_s=study.n_cases / ours[0],
+            baseline_cases_per_s=study.n_cases / t_loop)
+    return r
+
+
+def case_study_dask(tmp_dir):
+    """The same study through a LocalCluster of two workers against local: the cluster's
+    start-up timed apart, then the per-chunk overhead over perfect two-way scaling."""
+    import shutil
+    from dataclasses import replace
+
+    from dask.distributed import Client, LocalCluster
+
+    from mixervib.study.runner import sweep
+    from mixervib.study.spec import parse_study
+
+    study = replace(parse_study(STUDY_BENCH), chunk_size=50)
+    out = Path(tmp_dir)
+    shutil.rmtree(out, ignore_errors=True)
+    t0 = time.perf_counter()
+    sweep(study, out / "local.parquet", progress=False)
+    t_local = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster):
+        t_start = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        sweep(study, out / "dask.parquet", scheduler=cluster.scheduler_address,
+              progress=False)
+        t_dask = time.perf_counter() - t0
+    shutil.rmtree(out, ignore_errors=True)
+    n = study.n_chunks
+    return {"case": f"study through a Dask LocalCluster (2 workers), {study.n_cases:,} cases, "
+                    f"{n} chunks of {study.chunk_size}",
+            "ours_s": t_dask, "baseline": "the same sweep, scheduler local (one process)",
+            "baseline_s": t_local, "ratio": t_local / t_dask, "max_rel_error": 0.0,
+            "cluster_start_s": t_start,
+            "overhead_per_chunk_s": max(0.0, (t_dask - t_local / 2) / n),
+            "local_cases_per_s": study.n_cases / t_local,
+            "dask_cases_per_s": study.n_cases / t_dask}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="out/bench.json")
@@ -310,6 +407,8 @@ def main(argv=None) -> int:
                                                           args.repeat)),
         ("import", case_import),
         ("streamed record", lambda: case_stream(10 * args.steps)),
+        ("study throughput", lambda: case_study_throughput(args.repeat)),
+        ("study on Dask", lambda: case_study_dask(Path(args.out).parent / "bench-study")),
     ]
     if args.only:
         cases = [c for c in cases if any(word in c[0] for word in args.only)]
@@ -324,6 +423,14 @@ def main(argv=None) -> int:
         extra = f"  [{spread[0]:.4f}-{spread[1]:.4f}]" if spread else ""
         print(f"{r['case']:<74} {r['ours_s']:>9.4f} {r['baseline']:<36} "
               f"{r['baseline_s']:>9.4f} {r['ratio']:>7.1f} {r['max_rel_error']:>9.1e}{extra}")
+        if "cases_per_s" in r:
+            print(f"    {r['cases_per_s']:,.0f} cases/s batched, "
+                  f"{r['baseline_cases_per_s']:,.0f} cases/s in a loop")
+        if "overhead_per_chunk_s" in r:
+            print(f"    local {r['local_cases_per_s']:,.0f} cases/s, Dask "
+                  f"{r['dask_cases_per_s']:,.0f} cases/s; overhead "
+                  f"{r['overhead_per_chunk_s'] * 1e3:.0f} ms a chunk over perfect 2-way "
+                  f"scaling; cluster start {r['cluster_start_s']:.1f} s (not in the times)")
         if "peak_memory_mb" in r:
             print(f"    peak memory allocated by the run {r['peak_memory_mb']:.0f} MB "
                   f"(tracemalloc); whole process {r['process_peak_rss_mb']:.0f} MB "

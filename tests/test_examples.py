@@ -36,3 +36,19 @@ def test_bump_settling():
     m = load("bump_settling")
     assert m.settling_s == pytest.approx(bump_settling_time(m.car.params))
     assert 2.0 < m.settling_s < 3.0  # the paper's 2 s; docs/calibration.md says why not 2
+
+
+def test_the_seat_study_example_runs_whole(tmp_path):
+    """examples/study-seat.toml: a few thousand cases, every one evaluated."""
+    import pytest
+
+    pytest.importorskip("pyarrow")
+    from mixervib.study.runner import read_results, sweep
+    from mixervib.study.spec import read_study
+
+    study = read_study(EXAMPLES / "study-seat.toml")
+    assert 1000 <= study.n_cases <= 5000 and study.optimise
+    summary = sweep(study, tmp_path / "seat.parquet", progress=False)
+    assert summary["status_counts"] == {"ok": study.n_cases}
+    r = read_results(tmp_path / "seat.parquet")
+    assert 0 < sum(r["feasible"]) < study.n_cases  # the constraints bite somewhere

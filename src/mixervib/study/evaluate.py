@@ -95,19 +95,29 @@ class _Modal:
         self.right = Vinv @ B  # (nv, n, m)
         self.D = D
 
+    def subset(self, keep: np.ndarray) -> _Modal:
+        """The same decomposition for the cases ``keep`` (a boolean mask)."""
+        other = object.__new__(_Modal)
+        other.ev, other.V = self.ev[keep], self.V[keep]
+        other.left, other.right, other.D = self.left[keep], self.right[keep], self.D[keep]
+        return other
+
     def response(self, rows, weights, omega, delays=None):
         """H[v, row, w] for the inputs combined with ``weights`` (m,) (each delayed by
         ``delays[v, input]`` s when given), at per-case grids ``omega`` (nv, nw)."""
         s = 1j * omega[:, None, :]
         res = 1.0 / (s - self.ev[:, :, None])  # (nv, n, nw)
+        if delays is None:  # one residue sum for the combined input
+            right = self.right @ np.asarray(weights, dtype=float)  # (nv, n)
+            r = self.left[:, rows, :] * right[:, None, :]
+            return np.matmul(r, res) + (self.D[:, rows, :] @ np.asarray(weights))[:, :, None]
         out = np.zeros((omega.shape[0], len(rows), omega.shape[1]), dtype=complex)
         for i, wt in enumerate(weights):
             if wt == 0:
                 continue
             r = self.left[:, rows, :] * self.right[:, None, :, i]  # (nv, p, n)
-            h = np.matmul(r, res) + self.D[:, rows, i][:, :, None]
-            if delays is not None:
-                h = h * np.exp(-s * delays[:, i][:, None, None])
+            h = (np.matmul(r, res) + self.D[:, rows, i][:, :, None]) * np.exp(
+                -s * delays[:, i][:, None, None])
             out += wt * h
         return out
 
@@ -115,7 +125,11 @@ class _Modal:
 def _peak(modal: _Modal, row: int, lo, hi):
     """max |T| over [lo, hi] per case: the log grid, then golden-section refinement."""
     w = np.geomspace(lo, hi, WINDOW_POINTS, axis=1)  # (nv, WINDOW_POINTS)
-    m = np.abs(modal.response([row], (1.0, 1.0), w)[:, 0])
+    m = np.empty_like(w)
+    for k0 in range(0, w.shape[0], SUB_BATCH):  # blocks that stay in cache
+        sl = slice(k0, k0 + SUB_BATCH)
+        m[sl] = np.abs(modal.subset(np.arange(w.shape[0])[sl]).response(
+            [row], (1.0, 1.0), w[sl])[:, 0])
     k = np.argmax(m, axis=1)
     idx = np.arange(w.shape[0])
     a = w[idx, np.maximum(k - 1, 0)]
@@ -311,7 +325,7 @@ def _evaluate_group(study, car, mats, gain, vals, base, idx, cols, status, error
     lo, hi = 0.5 * w1, 2.0 * w1
     row = OUTPUTS.index("seat_disp")
     if "transmissibility" in metrics or "iff" in metrics:
-        active = _Modal(*_closed_loop(car.model, sub, gain[go]))
+        active = modal.subset(go)
         peak_a, where_a = _peak(active, row, lo, hi)
         if "transmissibility" in metrics:
             cols["peak_transmissibility"][gi] = peak_a

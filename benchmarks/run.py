@@ -435,12 +435,14 @@ def main(argv=None) -> int:
             print(f"    peak memory allocated by the run {r['peak_memory_mb']:.0f} MB "
                   f"(tracemalloc); whole process {r['process_peak_rss_mb']:.0f} MB "
                   "(interpreter, numpy, scipy, numba included)")
-        if "steps_per_s" in r:
+        if "hardware" in r:
             hw = r["hardware"]
             print(f"    {r['steps_per_s'] / 1e6:.2f} million steps/s, "
                   f"{100 * r['hardware_fraction']:.0f} % of the estimated limit "
                   f"{hw['limit_steps_per_s'] / 1e6:.0f} million steps/s ({hw['bound_by']}: "
                   f"{hw['flops_per_step']} flops, {hw['bytes_per_step']} bytes a step)")
+        elif "steps_per_s" in r:
+            print(f"    {r['steps_per_s'] / 1e6:.2f} million steps/s")
     print(f"roofs measured on this machine: {roofs['flops_per_s'] / 1e9:.1f} Gflop/s "
           f"(one core, BLAS), {roofs['bytes_per_s'] / 1e9:.1f} GB/s (copy)")
     print("running the FE timings ...", file=sys.stderr, flush=True)

@@ -327,6 +327,9 @@ def case_study_throughput(repeat):
             out.append((w[0], peak_in_window(car.state_space(), 0.5 * w[0], 2 * w[0])[0]))
         return out, table
 
+    single_cases, loop_cases = loop_cases, range(0, 2)
+    single()  # warm-up of the single-case path, as every other baseline gets
+    loop_cases = single_cases
     t0 = time.perf_counter()
     ref, table = single()
     t_loop = (time.perf_counter() - t0) * study.n_cases / len(loop_cases)

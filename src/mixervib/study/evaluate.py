@@ -263,6 +263,8 @@ def evaluate_cases(study: Study, cases) -> dict[str, list]:
         idx = sel[ok]
         if not idx.size:
             continue
+        # stacked_matrices takes the number of variants from its arrays: with only the
+        # controller varied, the seat mass (unchanged) stands in as that array
         vals = {k: v[ok] for k, v in values.items()} or {"m_P": np.full(idx.size,
                                                                          base["m_P"])}
         g_ok = gain[ok]

@@ -176,9 +176,9 @@ def _damping(modal: _Modal, m_diag: np.ndarray, seat: int):
     return zeta_seat, zeta.min(axis=1), stable, max_re
 
 
-def _ride(study: Study, model, mats, gain, wheelbase):
-    """Spectral ride metrics per case (the route of :func:`mixervib.comfort.ride.ride`,
-    without engine and drum harmonics)."""
+def _ride(study: Study, modal: _Modal, wheelbase):
+    """Spectral ride metrics per case of ``modal``'s closed loops (the route of
+    :func:`mixervib.comfort.ride.ride`, without engine and drum harmonics)."""
     from mixervib.comfort.ride import N_MIN
     from mixervib.comfort.weighting import WEIGHTINGS
     from mixervib.excitation.road import class_level, road_psd
@@ -189,16 +189,15 @@ def _ride(study: Study, model, mats, gain, wheelbase):
     w2 = WEIGHTINGS["Wk"].magnitude(f) ** 2
     rows = [OUTPUTS.index(o) for o in ("seat_acc", "seat_disp", "seat_rel_disp",
                                        "front_susp_defl", "rear_susp_defl")] + [len(OUTPUTS)]
-    nv = gain.size
+    nv = modal.ev.shape[0]
     out = {c: np.empty(nv) for c in METRIC_COLUMNS["ride"]}
     for k0 in range(0, nv, SUB_BATCH):
         sl = slice(k0, min(nv, k0 + SUB_BATCH))
-        A, B, C, D = _closed_loop(model, {k: x[sl] for k, x in mats.items()}, gain[sl])
-        modal = _Modal(A, B, C, D)
-        nb = gain[sl].size
+        block = modal.subset(np.arange(nv)[sl])
+        nb = block.ev.shape[0]
         delays = np.zeros((nb, 2))
         delays[:, 1] = wheelbase[sl] / v
-        H = modal.response(rows, (1.0, 1.0), np.broadcast_to(2 * np.pi * f, (nb, f.size)),
+        H = block.response(rows, (1.0, 1.0), np.broadcast_to(2 * np.pi * f, (nb, f.size)),
                            delays)
         psd = np.abs(H) ** 2 * gz
         a_w = np.sqrt(np.trapezoid(w2 * psd[:, 0], f, axis=1))
@@ -339,5 +338,5 @@ def _evaluate_group(study, car, mats, gain, vals, base, idx, cols, status, error
     if "ride" in metrics:
         wheelbase = (vals.get("L_F", np.full(len(idx), base["L_F"]))
                      + vals.get("L_R", np.full(len(idx), base["L_R"])))[go]
-        for c, v in _ride(study, car.model, sub, gain[go], wheelbase).items():
+        for c, v in _ride(study, modal.subset(go), wheelbase).items():
             cols[c][gi] = v

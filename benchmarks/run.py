@@ -351,30 +351,38 @@ def case_study_dask(tmp_dir):
 
     from dask.distributed import Client, LocalCluster
 
-    from mixervib.study.runner import sweep
+    from mixervib.study.runner import evaluate_chunk, read_results, sweep
     from mixervib.study.spec import parse_study
 
     study = replace(parse_study(STUDY_BENCH), chunk_size=50)
     out = Path(tmp_dir)
     shutil.rmtree(out, ignore_errors=True)
+    sweep(study, out / "warm.parquet", progress=False)  # warm-up, as for every baseline
     t0 = time.perf_counter()
     sweep(study, out / "local.parquet", progress=False)
     t_local = time.perf_counter() - t0
     t0 = time.perf_counter()
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster):
+                      dashboard_address=None) as cluster, Client(cluster) as client:
         t_start = time.perf_counter() - t0
+        # each worker's first chunk pays its imports and loads the compiled kernels:
+        # a cost per worker, timed apart from the steady per-chunk overhead
+        t0 = time.perf_counter()
+        client.run(evaluate_chunk, study.to_dict(), 0)
+        t_warm = time.perf_counter() - t0
         t0 = time.perf_counter()
         sweep(study, out / "dask.parquet", scheduler=cluster.scheduler_address,
               progress=False)
         t_dask = time.perf_counter() - t0
+    same = read_results(out / "dask.parquet") == read_results(out / "local.parquet")
     shutil.rmtree(out, ignore_errors=True)
     n = study.n_chunks
     return {"case": f"study through a Dask LocalCluster (2 workers), {study.n_cases:,} cases, "
                     f"{n} chunks of {study.chunk_size}",
             "ours_s": t_dask, "baseline": "the same sweep, scheduler local (one process)",
-            "baseline_s": t_local, "ratio": t_local / t_dask, "max_rel_error": 0.0,
-            "cluster_start_s": t_start,
+            "baseline_s": t_local, "ratio": t_local / t_dask,
+            "max_rel_error": 0.0 if same else float("inf"),
+            "cluster_start_s": t_start, "worker_warm_up_s": t_warm,
             "overhead_per_chunk_s": max(0.0, (t_dask - t_local / 2) / n),
             "local_cases_per_s": study.n_cases / t_local,
             "dask_cases_per_s": study.n_cases / t_dask}
@@ -433,7 +441,9 @@ def main(argv=None) -> int:
             print(f"    local {r['local_cases_per_s']:,.0f} cases/s, Dask "
                   f"{r['dask_cases_per_s']:,.0f} cases/s; overhead "
                   f"{r['overhead_per_chunk_s'] * 1e3:.0f} ms a chunk over perfect 2-way "
-                  f"scaling; cluster start {r['cluster_start_s']:.1f} s (not in the times)")
+                  f"scaling; cluster start {r['cluster_start_s']:.1f} s, workers' first "
+                  f"chunk (imports, compiled kernels) {r['worker_warm_up_s']:.1f} s "
+                  "(neither in the times)")
         if "peak_memory_mb" in r:
             print(f"    peak memory allocated by the run {r['peak_memory_mb']:.0f} MB "
                   f"(tracemalloc); whole process {r['process_peak_rss_mb']:.0f} MB "

@@ -95,6 +95,33 @@ def test_grid_study_equals_the_single_case_api(tmp_path):
         assert r["feasible"][k] == (r["seat_rel_disp_rms_m"][k] <= 0.0075)
 
 
+def test_compiled_peak_search_equals_the_stacked_one(tmp_path):
+    """The numba window search against the numpy one on the same closed loops (passive
+    and IFF): the peak to 1e-12; where it lies to 1e-7, the flat top's own precision."""
+    from mixervib.linear import kernels
+    from mixervib.linear.batch import stacked_matrices
+    from mixervib.lumped.halfcar import HalfCar
+    from mixervib.study import evaluate as ev
+
+    if kernels.window_peak is None:
+        pytest.skip("numba is not installed")
+    import mixervib as mv
+
+    car = HalfCar(mv.load_params(preset="typical"))
+    rng = np.random.default_rng(3)
+    mats = stacked_matrices(car, {"k_P": rng.uniform(2e4, 2e5, 40),
+                                  "c_P": rng.uniform(100.0, 4000.0, 40)})
+    gain = np.where(np.arange(40) % 2 == 0, 0.0, rng.uniform(1.0, 80.0, 40))
+    modal = ev._Modal(*ev._closed_loop(car.model, mats, gain))
+    w1 = np.sqrt(np.linalg.eigvals(np.linalg.solve(mats["M"], mats["K"])).real.min(axis=1))
+    row = ev.OUTPUTS.index("seat_disp")
+    fast = ev._peak(modal, row, 0.5 * w1, 2.0 * w1)
+    slow = ev._peak_stacked(modal, row, 0.5 * w1, 2.0 * w1)
+    np.testing.assert_allclose(fast[0], slow[0], rtol=1e-12)
+    np.testing.assert_allclose(fast[1], slow[1], rtol=1e-7)
+    assert np.all((fast[1] >= 0.5 * w1) & (fast[1] <= 2.0 * w1))
+
+
 def test_scattered_study_is_reproducible_and_cases_are_independent_of_chunking(tmp_path):
     a = read_study(_study(tmp_path, chunk=7, n=6))
     b = read_study(_study(tmp_path, chunk=50, n=6, name="b.toml"))

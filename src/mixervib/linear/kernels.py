@@ -12,6 +12,10 @@ Gaussian elimination with partial pivoting (LAPACK getrf's algorithm, so it is a
 backward stable as the solve python-control runs), skipping the structural zeros of
 the mechanical matrices, and forms the outputs from the sparse output maps in the
 same pass. Without numba :mod:`mixervib.linear.frequency` takes its numpy paths.
+
+``window_peak`` finds max |H(j w)| of residue-form responses over a log grid and refines
+it by golden section, many cases in one call (the study engine's peak transmissibility);
+without numba :mod:`mixervib.study.evaluate` runs the same search with stacked arrays.
 """
 
 from __future__ import annotations
@@ -129,6 +133,88 @@ def _second_order_frf(K, C, M, F0, F1, nz_out, nz_row, nz_order, nz_coef, w, H,
 second_order_frf = (njit(cache=True, nogil=True, error_model="numpy",
                          fastmath={"contract", "reassoc", "nsz", "arcp"})(_second_order_frf)
                     if njit is not None else None)
+
+
+def _residue_mag2(lam, res, d, x):  # pragma: no cover - compiled
+    """|d + sum_i res_i / (j x - lam_i)|^2 in real arithmetic (no complex division)."""
+    hr = d
+    hi = 0.0
+    for i in range(lam.shape[0]):
+        dr = -lam[i].real
+        di = x - lam[i].imag
+        q = 1.0 / (dr * dr + di * di)
+        rr = res[i].real
+        ri = res[i].imag
+        hr += (rr * dr + ri * di) * q
+        hi += (ri * dr - rr * di) * q
+    return hr * hr + hi * hi
+
+
+def _window_peak(lam, res, d, lo, unit_grid, golden_steps, peak, where):  # pragma: no cover
+    """For each case v: the grid lo[v] * unit_grid, the largest |H| on it, then golden
+    section on the bracket of its two neighbours; ``peak[v]``, ``where[v]`` get the better
+    of the grid point and the refined one (the search of the numpy path, point for point).
+    """
+    n = unit_grid.shape[0]
+    m = lam.shape[1]
+    hr = np.empty(n)
+    hi = np.empty(n)
+    ratio = (5.0 ** 0.5 - 1.0) / 2.0
+    for v in range(lam.shape[0]):
+        for k in range(n):
+            hr[k] = d[v]
+            hi[k] = 0.0
+        for i in range(m):
+            lr = lam[v, i].real
+            li = lam[v, i].imag
+            rr = res[v, i].real
+            ri = res[v, i].imag
+            for k in range(n):  # poles outer, grid inner: the inner loop vectorises
+                dr = -lr
+                di = lo[v] * unit_grid[k] - li
+                q = 1.0 / (dr * dr + di * di)
+                hr[k] += (rr * dr + ri * di) * q
+                hi[k] += (ri * dr - rr * di) * q
+        best = -1.0
+        kb = 0
+        for k in range(n):
+            m2 = hr[k] * hr[k] + hi[k] * hi[k]
+            if m2 > best:
+                best = m2
+                kb = k
+        a = lo[v] * unit_grid[max(kb - 1, 0)]
+        b = lo[v] * unit_grid[min(kb + 1, n - 1)]
+        at = lo[v] * unit_grid[kb]
+        c = b - ratio * (b - a)
+        e = a + ratio * (b - a)
+        fc = _residue_mag2_c(lam[v], res[v], d[v], c)
+        fe = _residue_mag2_c(lam[v], res[v], d[v], e)
+        for _ in range(golden_steps):
+            if fc > fe:  # the maximum lies in [a, e]
+                b = e
+            else:
+                a = c
+            c = b - ratio * (b - a)
+            e = a + ratio * (b - a)
+            fc = _residue_mag2_c(lam[v], res[v], d[v], c)
+            fe = _residue_mag2_c(lam[v], res[v], d[v], e)
+        x = 0.5 * (a + b)
+        fx = _residue_mag2_c(lam[v], res[v], d[v], x)
+        if fx > best:
+            peak[v] = fx ** 0.5
+            where[v] = x
+        else:
+            peak[v] = best ** 0.5
+            where[v] = at
+
+
+if njit is not None:
+    # numpy's error model: a division by zero gives inf (an undamped pole on the grid, a
+    # true infinite peak) instead of a Python check per division that stops vectorising
+    _residue_mag2_c = njit(cache=True, nogil=True, error_model="numpy")(_residue_mag2)
+    window_peak = njit(cache=True, nogil=True, error_model="numpy")(_window_peak)
+else:  # pragma: no cover - exercised where numba is absent
+    window_peak = None
 
 
 def available() -> bool:

@@ -151,7 +151,12 @@ class HalfCar:
         return assemble(self.components)
 
     def symbolic_model(self) -> SecondOrderModel:
-        """The same model with every entry a polynomial in the parameter names."""
+        """The same model with every entry a polynomial in the parameter names (cached:
+        a sweep evaluates it with many parameter arrays)."""
+        return self._symbolic_model
+
+    @cached_property
+    def _symbolic_model(self) -> SecondOrderModel:
         return assemble(self.components, symbolic=True)
 
     @property

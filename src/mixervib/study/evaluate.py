@@ -13,6 +13,7 @@ proves it case by case with a PBH test), for g = 0 an unobserved state.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -33,6 +34,15 @@ def _load_case_params(study: Study, name: str):
 
     base = study.base_params()
     return base if name == "as-given" else load_case(base, name)
+
+
+@functools.lru_cache(maxsize=16)
+def _car(params):
+    """One half-car per parameter set, so that every chunk of a sweep reuses its
+    symbolic assembly (parameter sets are frozen, hence usable as keys)."""
+    from mixervib.lumped.halfcar import HalfCar
+
+    return HalfCar(params)
 
 
 def _range_errors(values: dict[str, np.ndarray], n: int) -> list[str | None]:
@@ -90,9 +100,8 @@ class _Modal:
     def __init__(self, A, B, C, D):
         self.ev, V = np.linalg.eig(A)
         self.V = V
-        Vinv = np.linalg.inv(V)
         self.left = C @ V  # (nv, p, n)
-        self.right = Vinv @ B  # (nv, n, m)
+        self.right = np.linalg.solve(V, B.astype(complex))  # V^-1 B, (nv, n, m)
         self.D = D
 
     def subset(self, keep: np.ndarray) -> _Modal:
@@ -123,7 +132,30 @@ class _Modal:
 
 
 def _peak(modal: _Modal, row: int, lo, hi):
-    """max |T| over [lo, hi] per case: the log grid, then golden-section refinement."""
+    """max |T| over [lo, hi] per case: the log grid, then golden-section refinement.
+
+    ``hi / lo`` is the same for every case (the window is a fixed multiple of mode 1),
+    so the compiled search (numba) runs on one unit grid scaled per case; without numba
+    the same search runs on stacked arrays.
+    """
+    from mixervib.linear import kernels
+
+    ratio = hi / lo
+    if kernels.window_peak is not None and np.all(ratio == ratio[0]):
+        res = modal.left[:, row, :] * (modal.right[:, :, 0] + modal.right[:, :, 1])
+        d = modal.D[:, row, 0] + modal.D[:, row, 1]
+        peak, where = np.empty(lo.size), np.empty(lo.size)
+        kernels.window_peak(np.ascontiguousarray(modal.ev), np.ascontiguousarray(res),
+                            np.ascontiguousarray(d, dtype=float),
+                            np.ascontiguousarray(lo, dtype=float),
+                            np.geomspace(1.0, ratio[0], WINDOW_POINTS), GOLDEN_STEPS,
+                            peak, where)
+        return peak, where
+    return _peak_stacked(modal, row, lo, hi)
+
+
+def _peak_stacked(modal: _Modal, row: int, lo, hi):
+    """:func:`_peak` with stacked numpy arrays (the path without numba)."""
     w = np.geomspace(lo, hi, WINDOW_POINTS, axis=1)  # (nv, WINDOW_POINTS)
     m = np.empty_like(w)
     for k0 in range(0, w.shape[0], SUB_BATCH):  # blocks that stay in cache
@@ -218,7 +250,6 @@ def evaluate_cases(study: Study, cases) -> dict[str, list]:
     its frequency-domain metrics are null); ``failed`` marks a numerical failure.
     """
     from mixervib.linear.batch import stacked_matrices
-    from mixervib.lumped.halfcar import HalfCar
 
     table = study.case_table(cases)
     n = table["case"].size
@@ -267,7 +298,7 @@ def evaluate_cases(study: Study, cases) -> dict[str, list]:
         vals = {k: v[ok] for k, v in values.items()} or {"m_P": np.full(idx.size,
                                                                          base["m_P"])}
         g_ok = gain[ok]
-        car = HalfCar(params)
+        car = _car(params)
         mats = stacked_matrices(car, vals)
         _evaluate_group(study, car, mats, g_ok, vals, base, idx, cols, status, errors)
 

@@ -204,6 +204,83 @@ def test_stacked_matrices_and_batched_modes(typical):
         assert np.allclose(w[v], modes(car).omega_rad_s, rtol=1e-10)
 
 
+def _symmetric_cases(rng):
+    """Symmetric test matrices that are hard for an eigenvalue routine: random
+    (indefinite), graded over 12 decades, repeated and clustered eigenvalues, already
+    diagonal, zero, and a 1 x 1; each as (K, d) with S = diag(d) K diag(d)."""
+    cases = []
+    for n in (1, 2, 6, 13):
+        a = rng.standard_normal((70, n, n))
+        cases.append((a + np.swapaxes(a, 1, 2), rng.uniform(0.5, 2.0, (70, n))))
+    q, _ = np.linalg.qr(rng.standard_normal((40, 6, 6)))
+    for spectrum in ([1.0, 1.0, 1.0, 2.0, 2.0, 3.0], [1.0, 1 + 1e-13, 5.0, 5.0, 7.0, 9.0]):
+        a = q @ (np.array(spectrum)[None, :, None] * np.swapaxes(q, 1, 2))
+        cases.append((0.5 * (a + np.swapaxes(a, 1, 2)), np.ones((40, 6))))
+    g = 10.0 ** np.linspace(0, 12, 6)  # graded: D A D with A well conditioned
+    a = rng.standard_normal((40, 6, 6))
+    a = np.eye(6) * 6 + 0.5 * (a + np.swapaxes(a, 1, 2)) / 6
+    cases.append((a, np.broadcast_to(np.sqrt(g), (40, 6)).copy()))
+    cases.append((np.broadcast_to(np.diag([3.0, -1.0, 2.0, 0.0, 5.0, 4.0]), (3, 6, 6)).copy(),
+                  np.ones((3, 6))))
+    cases.append((np.zeros((2, 6, 6)), np.ones((2, 6))))
+    return cases
+
+
+def test_compiled_symmetric_eigenvalues_equal_lapack():
+    """The lockstep Jacobi kernel against LAPACK (eigvalsh) to 1e-12 of the spectral
+    radius, and the graded case against the exact spectrum's own scale to 1e-12 relative
+    (where Jacobi's relative accuracy shows); a kernel allowed too few sweeps flags its
+    lanes and batched_modes' path hands them to LAPACK."""
+    from mixervib.linear import batch, kernels
+
+    if kernels.symmetric_eigvals is None:
+        pytest.skip("numba is not installed")
+    rng = np.random.default_rng(11)
+    for K, d in _symmetric_cases(rng):
+        S = K * d[:, :, None] * d[:, None, :]
+        ref = np.linalg.eigvalsh(S)
+        got = batch._symmetric_eigvals(K, d)
+        radius = np.maximum(np.abs(ref).max(axis=1, keepdims=True), 1e-300)
+        assert np.all(np.abs(got - ref) <= 1e-12 * radius + 1e-300), K.shape
+        assert np.all(np.diff(got, axis=1) >= 0)
+    # graded, 12 decades: LAPACK's tridiagonal route gives the smallest eigenvalue only
+    # to eps times the largest; the reference for it is 1 / the largest eigenvalue of
+    # S^-1 = D^-1 A^-1 D^-1 (a largest eigenvalue is always to full relative accuracy)
+    K, d = _symmetric_cases(rng)[6]
+    lam = np.empty(d.shape)
+    ok = np.empty(d.shape[0], dtype=np.bool_)
+    kernels.symmetric_eigvals(K, d, np.finfo(float).eps, 30, lam, ok)
+    assert ok.all()
+    S_inv = np.linalg.inv(K) / d[:, :, None] / d[:, None, :]
+    smallest = 1.0 / np.linalg.eigvalsh(S_inv)[:, -1]
+    np.testing.assert_allclose(lam[:, 0], smallest, rtol=1e-12)
+    lapack_smallest = np.linalg.eigvalsh(K * d[:, :, None] * d[:, None, :])[:, 0]
+    assert np.max(np.abs(lapack_smallest / smallest - 1)) > 1e-9  # LAPACK's is not
+    K, d = _symmetric_cases(rng)[2]
+    lam6 = np.empty(d.shape)
+    ok6 = np.empty(d.shape[0], dtype=np.bool_)
+    kernels.symmetric_eigvals(K, d, np.finfo(float).eps, 1, lam6, ok6)
+    assert not ok6.any()  # one sweep is never enough for a full random 6 x 6
+
+
+def test_batched_modes_falls_back_to_lapack_where_jacobi_does_not_converge(monkeypatch):
+    from mixervib.linear import batch, kernels
+
+    rng = np.random.default_rng(5)
+    a = rng.standard_normal((50, 6, 6))
+    K = a @ np.swapaxes(a, 1, 2) + 6 * np.eye(6)
+    M = np.broadcast_to(np.eye(6), K.shape) * rng.uniform(1.0, 3.0, (50, 1, 1))
+    full = batch.batched_modes(M, K)
+    monkeypatch.setattr(batch, "JACOBI_MAX_SWEEPS", 1)
+    np.testing.assert_allclose(batch.batched_modes(M, K), full, rtol=1e-12)
+    K[3, 0, 0] = np.nan  # a non-finite variant gets NaN, the others are exact
+    for numba_kernel in (kernels.symmetric_eigvals, None):  # with and without numba
+        monkeypatch.setattr(kernels, "symmetric_eigvals", numba_kernel)
+        w = batch.batched_modes(M, K)
+        assert np.isnan(w[3]).all()
+        np.testing.assert_allclose(np.delete(w, 3, 0), np.delete(full, 3, 0), rtol=1e-12)
+
+
 def test_batched_frf_matches_one_at_a_time(typical):
     from dataclasses import replace
 

@@ -14,6 +14,9 @@ import numpy as np
 
 from mixervib.errors import AnalysisInputError
 
+JACOBI_TOL = np.finfo(float).eps  # |s_pq| <= eps sqrt(|s_pp s_qq|): relative accuracy
+JACOBI_MAX_SWEEPS = 30  # 6 x 6 half-car matrices converge in 5 or 6
+
 
 def stacked_matrices(car, values: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
     """M, C, K, F0 and the output maps of ``car``'s model for every variant.
@@ -50,7 +53,8 @@ def batched_modes(M: np.ndarray, K: np.ndarray) -> np.ndarray:
     """Undamped natural frequencies (rad/s) of stacked (nv, n, n) M and K, ascending.
 
     Solves the symmetric eigenproblem of M^-1/2 K M^-1/2 for all variants in one call
-    (diagonal M) or through a stacked Cholesky factor (general M).
+    (diagonal M) or through a stacked Cholesky factor (general M). A variant with a
+    non-finite entry gets NaN frequencies; the others are unaffected.
     """
     M = np.asarray(M, dtype=float)
     K = np.asarray(K, dtype=float)
@@ -59,13 +63,37 @@ def batched_modes(M: np.ndarray, K: np.ndarray) -> np.ndarray:
     m_diag = np.einsum("vii->vi", M)
     if np.abs(M).sum() == np.abs(m_diag).sum():  # diagonal M (the half-car's)
         d = 1.0 / np.sqrt(m_diag)
-        S = K * d[:, :, None] * d[:, None, :]
+        S = None
     else:
         L = np.linalg.cholesky(M)
         Linv = np.linalg.inv(L)
         S = Linv @ K @ np.swapaxes(Linv, 1, 2)
-    lam = np.linalg.eigvalsh(S)
+        d = np.ones(m_diag.shape)
+    lam = _symmetric_eigvals(K if S is None else S, d)
     return np.sqrt(np.clip(lam, 0.0, None))
+
+
+def _symmetric_eigvals(K: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Ascending eigenvalues of diag(d) K diag(d) for each variant: the compiled Jacobi
+    kernel (numba), with LAPACK (``numpy.linalg.eigvalsh``) for the variants it does not
+    converge on and everywhere when numba is absent."""
+    from mixervib.linear import kernels
+
+    K = np.ascontiguousarray(K, dtype=float)
+    d = np.ascontiguousarray(d, dtype=float)
+    finite = np.isfinite(K).all(axis=(1, 2)) & np.isfinite(d).all(axis=1)
+    lam = np.full(d.shape, np.nan)  # a variant with a non-finite entry has no spectrum
+    if kernels.symmetric_eigvals is None:
+        redo = finite
+    else:
+        converged = np.empty(d.shape[0], dtype=np.bool_)
+        kernels.symmetric_eigvals(K, d, JACOBI_TOL, JACOBI_MAX_SWEEPS, lam, converged)
+        lam[~finite] = np.nan
+        redo = finite & ~converged
+    if redo.any():
+        Kr, dr = K[redo], d[redo]
+        lam[redo] = np.linalg.eigvalsh(Kr * dr[:, :, None] * dr[:, None, :])
+    return lam
 
 
 def state_matrices(mats: dict[str, np.ndarray], inputs: Sequence[int], output_row: np.ndarray):

@@ -115,6 +115,52 @@ def test_compiled_second_order_frf_matches_the_dense_solve(preset, request):
     assert np.all(np.abs(a[:, :, 1:] - c) <= 1e-9 * np.abs(c) + 1e-12 * peak)
 
 
+def test_givens_kernel_on_dense_random_systems_and_its_rotation_pattern():
+    """The lockstep QR kernel on random dense (non-diagonal M) systems, grids that are
+    not a multiple of the lane count, against numpy's solve; the rotation pattern skips
+    exactly the identities."""
+    from mixervib.linear import kernels
+
+    _needs_numba()
+    n = 5
+    assert len(kernels.givens_pattern(np.ones((n, n), bool))) == n * (n - 1) // 2
+    assert len(kernels.givens_pattern(np.eye(n, dtype=bool))) == 0
+    arrow = np.eye(n, dtype=bool)
+    arrow[-1, :] = arrow[:, -1] = True  # fill-in: each row meets the last one only
+    assert kernels.givens_pattern(arrow).tolist() == [[c, n - 1] for c in range(n - 1)]
+    rng = np.random.default_rng(8)
+    for nw in (1, 31, 45, 96):
+        a, b, c = (rng.standard_normal((n, n)) for _ in range(3))
+        M, C, K = a @ a.T + n * np.eye(n), b @ b.T, c @ c.T + np.eye(n)
+        F0, F1 = rng.standard_normal((n, 3)), rng.standard_normal((n, 3))
+        w = np.sort(rng.uniform(0.1, 20.0, nw))
+        H = np.empty((n, 3, nw), dtype=complex)
+        bad = np.zeros(nw, dtype=np.bool_)
+        out = row = np.arange(n)  # the outputs are X itself
+        kernels.second_order_frf(K, C, M, F0, F1, kernels.givens_pattern(np.ones((n, n))),
+                                 out, row, np.zeros(n, np.int64), np.ones(n), w,
+                                 H.view(float).reshape(H.shape + (2,)), bad)
+        s = 1j * w[:, None, None]
+        X = np.linalg.solve(K + s * C + s ** 2 * M, F0 + s * F1)  # (nw, n, 3)
+        assert not bad.any()
+        np.testing.assert_allclose(H, np.moveaxis(X, 0, -1), rtol=1e-10, atol=1e-13)
+
+
+def test_frf_outside_the_kernels_range_takes_the_numpy_path(typical, monkeypatch):
+    from mixervib.linear import frequency
+
+    _needs_numba()
+    ss = typical.state_space()
+    w = np.geomspace(1.0, 1e3, 50)
+    fast = frequency.frequency_response(ss, list(ss.inputs), list(ss.outputs), w).H
+    monkeypatch.setattr(frequency, "KERNEL_RANGE", 1.0)
+    assert frequency._second_order_solve(ss.mechanical_model, ["road_front"], ["seat_acc"],
+                                         w) is None
+    other = frequency.frequency_response(ss, list(ss.inputs), list(ss.outputs), w).H
+    peak = np.abs(other).max(axis=2, keepdims=True)
+    assert np.all(np.abs(fast - other) <= 1e-9 * np.abs(other) + 1e-12 * peak)
+
+
 def test_compiled_frf_with_tyre_damping_selection_and_composite_input(typical):
     from dataclasses import replace
 

@@ -11,6 +11,8 @@ from mixervib.errors import AnalysisInputError
 from mixervib.linear.inputs import input_terms
 from mixervib.linear.statespace import StateSpace
 
+KERNEL_RANGE = 1e150  # largest |K|, w |C|, w^2 |M| whose squares stay finite
+
 
 def log_grid(w_min: float, w_max: float, n: int) -> np.ndarray:
     """``n`` log-spaced angular frequencies from ``w_min`` to ``w_max``, rad/s."""
@@ -37,9 +39,15 @@ def _as_state_space(system) -> StateSpace:
 
 def _second_order_solve(so, inputs: list[str], outputs: list[str], w: np.ndarray):
     """H[output, input, frequency] from (K + s C + s^2 M) X = F0 + s F1 at each s = j w
-    (rad/s), outputs Yq X + s Yv X + s^2 Ya X + Y0 + s Y1 (the compiled kernel)."""
-    from mixervib.linear.kernels import second_order_frf
+    (rad/s), outputs Yq X + s Yv X + s^2 Ya X + Y0 + s Y1 (the compiled kernel); None
+    where the matrices' scale is outside the kernel's range (its squares would overflow).
+    """
+    from mixervib.linear.kernels import givens_pattern, second_order_frf
 
+    w_max = float(np.max(w)) if w.size else 0.0
+    size = max(np.abs(so.K).max(), np.abs(so.C).max() * w_max, np.abs(so.M).max() * w_max ** 2)
+    if not size < KERNEL_RANGE:
+        return None
     ii = [so.inputs.index(i) for i in inputs]
     oo = [so.outputs.index(o) for o in outputs]
     n = len(so.dofs)
@@ -54,17 +62,19 @@ def _second_order_solve(so, inputs: list[str], outputs: list[str], w: np.ndarray
                     for o, j in zip(*np.nonzero(Ysel), strict=True)]
     table = np.array(entries, dtype=float).reshape(-1, 4)
     idx = [np.ascontiguousarray(table[:, c], dtype=np.int64) for c in range(3)]
-    H = np.zeros((w.size, len(oo), len(ii)), dtype=complex)
+    H = np.empty((len(oo), len(ii), w.size), dtype=complex)  # every entry is written
     bad = np.zeros(w.size, dtype=np.bool_)
-    matrices = (np.ascontiguousarray(a, dtype=float)
-                for a in (so.K, so.C, so.M, so.F0[:, ii], so.F1[:, ii]))
-    second_order_frf(*matrices, *idx, np.ascontiguousarray(table[:, 3]),
-                     np.ascontiguousarray(w, dtype=float), H.view(float), bad)
+    matrices = [np.ascontiguousarray(a, dtype=float)
+                for a in (so.K, so.C, so.M, so.F0[:, ii], so.F1[:, ii])]
+    pairs = givens_pattern((so.K != 0) | (so.C != 0) | (so.M != 0))
+    second_order_frf(*matrices, pairs, *idx, np.ascontiguousarray(table[:, 3]),
+                     np.ascontiguousarray(w, dtype=float),
+                     H.view(float).reshape(H.shape + (2,)), bad)
     if bad.any():
         raise AnalysisInputError(
             f"omega = {float(w[np.argmax(bad)]):g} rad/s is a pole of the undamped "
             "system: the response is infinite there; accepted: a grid off the undamped poles")
-    return np.moveaxis(H, 0, -1)
+    return H
 
 
 def _names(x) -> list[str]:
@@ -166,8 +176,8 @@ def frequency_response(
     method : {"auto", "modal", "dense"}
         ``auto``: for a mechanical model (``HalfCar.state_space()`` or a selection of it)
         with numba installed, the compiled second-order solve (K + jw C - w^2 M) X = F,
-        Gaussian elimination with partial pivoting at each frequency, outputs formed from
-        X, s X and s^2 X, as backward stable as the dense solve and about 20x faster than
+        Givens QR at each frequency (32 frequencies in lockstep), outputs formed from
+        X, s X and s^2 X, backward stable like the dense solve and about 40x faster than
         python-control; otherwise modal when the eigenvector basis is well conditioned.
         ``modal``: residue form C V diag(1 / (jw - lambda)) V^-1 B, one eigen-decomposition
         for the whole grid, redone by the solve at frequencies where its rounding bound
@@ -196,9 +206,9 @@ def frequency_response(
 
     so = (ss.mechanical_model if check_method(method) == "auto"
           and kernels.second_order_frf is not None else None)
-    if so is not None:
-        Hb = _second_order_solve(so, [ss.inputs[i] for i in base],
-                                 [ss.outputs[r] for r in rows], w)
+    Hb = None if so is None else _second_order_solve(so, [ss.inputs[i] for i in base],
+                                                     [ss.outputs[r] for r in rows], w)
+    if Hb is not None:
         return _frequency_response(ss, w, s, Hb, terms, base, in_names, out_names, rows)
     mf = choose_modal(ss.A, method)
 

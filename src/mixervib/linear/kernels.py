@@ -7,11 +7,13 @@ does only the 4 n multiply-adds a step that depend on the step before. Without n
 :mod:`mixervib.linear.modal_time` runs the same recursion through ``scipy.signal.lfilter``
 (correct, slower).
 
-``second_order_frf`` solves (K + s C + s^2 M) X = F0 + s F1 at each s = j w by
-Gaussian elimination with partial pivoting (LAPACK getrf's algorithm, so it is as
-backward stable as the solve python-control runs), skipping the structural zeros of
-the mechanical matrices, and forms the outputs from the sparse output maps in the
-same pass. Without numba :mod:`mixervib.linear.frequency` takes its numpy paths.
+``second_order_frf`` solves (K + s C + s^2 M) X = F0 + s F1 at each s = j w by Givens
+QR, 32 frequencies in lockstep (no pivoting, so every frequency takes the same steps
+and each rotation is one vector loop; a unitary factorisation is backward stable with
+no growth factor, which partial-pivoting LU only has in practice), skipping the
+rotations that meet structural zeros of the mechanical matrices, and forms the outputs
+from the sparse output maps in the same pass. Without numba
+:mod:`mixervib.linear.frequency` takes its numpy paths.
 
 ``window_peak`` finds max |H(j w)| of residue-form responses over a log grid and refines
 it by golden section, many cases in one call (the study engine's peak transmissibility);
@@ -54,91 +56,163 @@ modal_recursion = (njit(cache=True, nogil=True, fastmath=True)(_modal_recursion)
                    if njit is not None else None)
 
 
-def _second_order_frf(K, C, M, F0, F1, nz_out, nz_row, nz_order, nz_coef, w, H,
+FRF_LANES = 32  # frequencies solved together: each rotation is one vector loop
+
+
+def givens_pattern(pattern: np.ndarray) -> np.ndarray:
+    """The (column, row) pairs of the Givens QR sequence of a matrix whose structural
+    nonzeros are ``pattern`` (n, n) that meet a nonzero (fill-in included); the others
+    are identities and are skipped. Shape (n_rotations, 2), int64."""
+    n = pattern.shape[0]
+    nz = np.array(pattern, dtype=bool)
+    pairs = []
+    for c in range(n):
+        for r in range(c + 1, n):
+            if nz[r, c]:
+                pairs.append((c, r))
+                nz[c, c:] |= nz[r, c:]
+                nz[r, c:] |= nz[c, c:]
+                nz[r, c] = False
+    return np.array(pairs, dtype=np.int64).reshape(-1, 2)
+
+
+def _second_order_frf(K, C, M, F0, F1, pairs, nz_out, nz_row, nz_order, nz_coef, w, H,
                       singular_at):  # pragma: no cover - compiled
-    """H[k, o, 2 j : 2 j + 2] (float view of complex) += sum over the nonzeros of the
-    output maps of coef * s^order * X[row, j], with X's rows n.. n + b the identity (the
-    direct input terms); ``singular_at[k]`` set where K + s C + s^2 M is singular."""
+    """H[o, j, k] (a float (..., 2) view of complex) = sum over the nonzeros of the
+    output maps of coef * s^order * X[row, j] at s = j w[k], X solving
+    (K + s C + s^2 M) X = F0 + s F1, with X's rows n .. n + b the identity (the direct
+    input terms); ``singular_at[k]`` set where the matrix is singular. ``pairs`` are the
+    Givens rotations (column, row) that meet a structural nonzero."""
     n = K.shape[0]
     b = F0.shape[1]
-    Z = np.empty((n, n), dtype=np.complex128)
-    X = np.empty((n, b), dtype=np.complex128)
-    # X, s X and s^2 X as real pairs, with the identity below X for direct terms
-    XS = np.zeros((3, n + b, 2 * b))
-    for k in range(w.shape[0]):
-        wk = w[k]  # s = j w: real part K - w^2 M, imaginary part w C
-        w2 = wk * wk
+    nw = w.shape[0]
+    L = FRF_LANES
+    Zr = np.empty((n, n, L))
+    Zi = np.empty((n, n, L))
+    Xr = np.zeros((n + b, b, L))
+    Xi = np.zeros((n + b, b, L))
+    wl = np.empty(L)
+    cg = np.empty(L)
+    sr = np.empty(L)
+    si = np.empty(L)
+    n_out = H.shape[0]
+    acc = np.empty((n_out, b, 2, L))
+    fr = np.zeros((3, L))
+    fi = np.zeros((3, L))
+    for lane in range(L):
+        fr[0, lane] = 1.0
+    for j in range(b):
+        for lane in range(L):
+            Xr[n + j, j, lane] = 1.0
+    for k0 in range(0, nw, L):
+        nb = min(L, nw - k0)
+        for lane in range(L):
+            wl[lane] = w[k0 + min(lane, nb - 1)]
         for i in range(n):
             for j in range(n):
-                Z[i, j] = complex(K[i, j] - w2 * M[i, j], wk * C[i, j])
+                for lane in range(L):
+                    Zr[i, j, lane] = K[i, j] - wl[lane] * wl[lane] * M[i, j]
+                    Zi[i, j, lane] = wl[lane] * C[i, j]
             for j in range(b):
-                X[i, j] = complex(F0[i, j], wk * F1[i, j])
-        singular = False
-        for c in range(n):
-            piv = c
-            best = abs(Z[c, c].real) + abs(Z[c, c].imag)
-            for r in range(c + 1, n):
-                v = abs(Z[r, c].real) + abs(Z[r, c].imag)
-                if v > best:
-                    best = v
-                    piv = r
-            if best == 0.0:
-                singular = True
-                break
-            if piv != c:
-                for j in range(c, n):
-                    t = Z[c, j]
-                    Z[c, j] = Z[piv, j]
-                    Z[piv, j] = t
-                for j in range(b):
-                    t = X[c, j]
-                    X[c, j] = X[piv, j]
-                    X[piv, j] = t
-            inv = 1.0 / Z[c, c]
-            for r in range(c + 1, n):
-                f = Z[r, c] * inv
-                if f != 0:
-                    for j in range(c + 1, n):
-                        Z[r, j] -= f * Z[c, j]
-                    for j in range(b):
-                        X[r, j] -= f * X[c, j]
-        if singular:  # a pole on the grid, for the caller to report
-            singular_at[k] = True
-            continue
+                for lane in range(L):
+                    Xr[i, j, lane] = F0[i, j]
+                    Xi[i, j, lane] = wl[lane] * F1[i, j]
+        for e in range(pairs.shape[0]):
+            c = pairs[e, 0]
+            r = pairs[e, 1]
+            for lane in range(L):
+                ar = Zr[c, c, lane]
+                ai = Zi[c, c, lane]
+                br = Zr[r, c, lane]
+                bi = Zi[r, c, lane]
+                na = np.sqrt(ar * ar + ai * ai)
+                rho = np.sqrt(ar * ar + ai * ai + br * br + bi * bi)
+                inv_na = 1.0 / na if na > 0.0 else 0.0
+                ur = ar * inv_na if na > 0.0 else 1.0
+                ui = ai * inv_na
+                inv_rho = 1.0 / rho if rho > 0.0 else 0.0
+                cg[lane] = na * inv_rho if rho > 0.0 else 1.0
+                # s = u conj(b) / rho
+                sr[lane] = (ur * br + ui * bi) * inv_rho
+                si[lane] = (ui * br - ur * bi) * inv_rho
+                Zr[c, c, lane] = ur * rho
+                Zi[c, c, lane] = ui * rho
+                Zr[r, c, lane] = 0.0
+                Zi[r, c, lane] = 0.0
+            for j in range(c + 1, n):
+                for lane in range(L):
+                    xr = Zr[c, j, lane]
+                    xi = Zi[c, j, lane]
+                    yr = Zr[r, j, lane]
+                    yi = Zi[r, j, lane]
+                    # x' = cg x + s y ; y' = -conj(s) x + cg y
+                    Zr[c, j, lane] = cg[lane] * xr + sr[lane] * yr - si[lane] * yi
+                    Zi[c, j, lane] = cg[lane] * xi + sr[lane] * yi + si[lane] * yr
+                    Zr[r, j, lane] = cg[lane] * yr - sr[lane] * xr - si[lane] * xi
+                    Zi[r, j, lane] = cg[lane] * yi - sr[lane] * xi + si[lane] * xr
+            for j in range(b):
+                for lane in range(L):
+                    xr = Xr[c, j, lane]
+                    xi = Xi[c, j, lane]
+                    yr = Xr[r, j, lane]
+                    yi = Xi[r, j, lane]
+                    Xr[c, j, lane] = cg[lane] * xr + sr[lane] * yr - si[lane] * yi
+                    Xi[c, j, lane] = cg[lane] * xi + sr[lane] * yi + si[lane] * yr
+                    Xr[r, j, lane] = cg[lane] * yr - sr[lane] * xr - si[lane] * xi
+                    Xi[r, j, lane] = cg[lane] * yi - sr[lane] * xi + si[lane] * xr
         for c in range(n - 1, -1, -1):
             for r in range(c + 1, n):
-                z = Z[c, r]
-                if z != 0:
-                    for j in range(b):
-                        X[c, j] -= z * X[r, j]
-            inv = 1.0 / Z[c, c]
+                for j in range(b):
+                    for lane in range(L):
+                        zr = Zr[c, r, lane]
+                        zi = Zi[c, r, lane]
+                        Xr[c, j, lane] -= zr * Xr[r, j, lane] - zi * Xi[r, j, lane]
+                        Xi[c, j, lane] -= zr * Xi[r, j, lane] + zi * Xr[r, j, lane]
+            for lane in range(L):  # 1 / R_cc
+                dr = Zr[c, c, lane]
+                di = Zi[c, c, lane]
+                den = dr * dr + di * di
+                if den == 0.0 and lane < nb:
+                    singular_at[k0 + lane] = True
+                cg[lane] = dr / den
+                sr[lane] = -di / den
             for j in range(b):
-                X[c, j] *= inv
-        for j in range(b):
-            for d in range(n):
-                xr = X[d, j].real
-                xi = X[d, j].imag
-                XS[0, d, 2 * j] = xr
-                XS[0, d, 2 * j + 1] = xi
-                XS[1, d, 2 * j] = -wk * xi
-                XS[1, d, 2 * j + 1] = wk * xr
-                XS[2, d, 2 * j] = -w2 * xr
-                XS[2, d, 2 * j + 1] = -w2 * xi
-            XS[0, n + j, 2 * j] = 1.0
-            XS[1, n + j, 2 * j + 1] = wk
+                for lane in range(L):
+                    xr = Xr[c, j, lane]
+                    xi = Xi[c, j, lane]
+                    Xr[c, j, lane] = xr * cg[lane] - xi * sr[lane]
+                    Xi[c, j, lane] = xr * sr[lane] + xi * cg[lane]
+        for o in range(n_out):
+            for j in range(b):
+                for lane in range(L):
+                    acc[o, j, 0, lane] = 0.0
+                    acc[o, j, 1, lane] = 0.0
+        for lane in range(L):  # s^0, s^1 = j w, s^2 = -w^2
+            fr[1, lane] = 0.0
+            fi[1, lane] = wl[lane]
+            fr[2, lane] = -wl[lane] * wl[lane]
         for e in range(nz_out.shape[0]):
             o = nz_out[e]
             d = nz_row[e]
             order = nz_order[e]
             cf = nz_coef[e]
-            for j in range(2 * b):
-                H[k, o, j] += cf * XS[order, d, j]
+            for j in range(b):
+                for lane in range(L):
+                    xr = Xr[d, j, lane]
+                    xi = Xi[d, j, lane]
+                    acc[o, j, 0, lane] += cf * (fr[order, lane] * xr - fi[order, lane] * xi)
+                    acc[o, j, 1, lane] += cf * (fr[order, lane] * xi + fi[order, lane] * xr)
+        for o in range(n_out):
+            for j in range(b):
+                for lane in range(nb):
+                    H[o, j, k0 + lane, 0] = acc[o, j, 0, lane]
+                    H[o, j, k0 + lane, 1] = acc[o, j, 1, lane]
 
 
-# a zero pivot (an undamped pole on the grid) is flagged for the caller to report; the
-# fast-math flags exclude "no NaN / no inf" so that a near-singular case stays defined
+# an exact zero on R's diagonal (an undamped pole on the grid) is flagged for the caller
+# to report; contraction to FMA only, so every lane computes the same expression
 second_order_frf = (njit(cache=True, nogil=True, error_model="numpy",
-                         fastmath={"contract", "reassoc", "nsz", "arcp"})(_second_order_frf)
+                         fastmath={"contract"})(_second_order_frf)
                     if njit is not None else None)
 
 

@@ -122,6 +122,36 @@ def test_compiled_peak_search_equals_the_stacked_one(tmp_path):
     assert np.all((fast[1] >= 0.5 * w1) & (fast[1] <= 2.0 * w1))
 
 
+def test_compiled_ride_spectra_equal_the_stacked_sums(monkeypatch):
+    """The numba spectra kernel against the numpy residue sums, passive and IFF, with the
+    wheelbase varied so that cases have different rear-input delays."""
+    from mixervib.linear import kernels
+
+    if kernels.residue_spectra is None:
+        pytest.skip("numba is not installed")
+    study = parse_study("""
+[study]
+preset = "typical"
+load_cases = ["full"]
+[parameters]
+L_F = { values = [1.6, 2.1, 2.6] }
+c_P = { values = [300.0, 2000.0] }
+iff_gain = { values = [0.0, 35.0] }
+[analyses]
+metrics = ["ride"]
+[ride]
+road_class = "D"
+speed_kmh = 45.0
+""")
+    fast = evaluate_cases(study, range(study.n_cases))
+    monkeypatch.setattr(kernels, "residue_spectra", None)
+    slow = evaluate_cases(study, range(study.n_cases))
+    assert len(set(fast["L_F"])) == 3 and all(s == "ok" for s in fast["status"])
+    for col in ("a_w_rms", "a8", "seat_disp_rms_m", "seat_rel_disp_rms_m",
+                "front_susp_defl_rms_m", "rear_susp_defl_rms_m", "actuator_force_rms_n"):
+        np.testing.assert_allclose(fast[col], slow[col], rtol=1e-12, atol=1e-300)
+
+
 def test_scattered_study_is_reproducible_and_cases_are_independent_of_chunking(tmp_path):
     a = read_study(_study(tmp_path, chunk=7, n=6))
     b = read_study(_study(tmp_path, chunk=50, n=6, name="b.toml"))

@@ -19,6 +19,11 @@ from the sparse output maps in the same pass. Without numba
 it by golden section, many cases in one call (the study engine's peak transmissibility);
 without numba :mod:`mixervib.study.evaluate` runs the same search with stacked arrays.
 
+``residue_spectra`` integrates weighted |H(j w)|^2 of residue-form responses over a
+grid (the study engine's spectral ride metrics: a_w, r.m.s. travel and force on a
+road), the rear input delayed per case; without numba the same sums run on stacked
+arrays.
+
 ``symmetric_eigvals`` gives the eigenvalues of many small symmetric matrices
 D K D by cyclic Jacobi rotations run in lockstep over lanes of variants (the rotations
 of 32 variants at once are one vector loop); Jacobi is backward stable and, with the
@@ -298,6 +303,71 @@ else:  # pragma: no cover - exercised where numba is absent
     window_peak = None
 
 
+SPECTRA_BLOCK = 64  # frequencies per vector loop of the spectra kernel
+
+
+def _residue_spectra(lam, left, right, D, delay_of, cos_d, sin_d, omega, weight,
+                     out):  # pragma: no cover - compiled
+    """out[v, p] = sum_k weight[p, k] |H_p(j omega_k)|^2 for each case v, where
+    H_p = sum_i left[v, p, i] (right[v, i, 0] + right[v, i, 1] e_k) / (j omega_k - lam[v, i])
+    + D[v, p, 0] + D[v, p, 1] e_k and e_k = cos_d[t, k] - j sin_d[t, k], t = delay_of[v]
+    (the delay of the second input; cases share a row when they share the delay).
+    ``weight`` carries the quadrature weights."""
+    nv, m = lam.shape
+    n_rows = left.shape[1]
+    nf = omega.shape[0]
+    B = SPECTRA_BLOCK
+    hr = np.empty((n_rows, B))
+    hi = np.empty((n_rows, B))
+    cr = np.empty(B)
+    ci = np.empty(B)
+    for v in range(nv):
+        t = delay_of[v]
+        for p in range(n_rows):
+            out[v, p] = 0.0
+        for k0 in range(0, nf, B):
+            kb = min(B, nf - k0)
+            for p in range(n_rows):
+                for k in range(kb):
+                    er = cos_d[t, k0 + k]
+                    ei = -sin_d[t, k0 + k]
+                    hr[p, k] = D[v, p, 0] + D[v, p, 1] * er
+                    hi[p, k] = D[v, p, 1] * ei
+            for i in range(m):
+                lr = lam[v, i].real
+                li = lam[v, i].imag
+                r0r = right[v, i, 0].real
+                r0i = right[v, i, 0].imag
+                r1r = right[v, i, 1].real
+                r1i = right[v, i, 1].imag
+                if r0r == 0.0 and r0i == 0.0 and r1r == 0.0 and r1i == 0.0:
+                    continue  # a mode the inputs do not reach (the idle integrator)
+                for k in range(kb):
+                    er = cos_d[t, k0 + k]
+                    ei = -sin_d[t, k0 + k]
+                    # u = right_0 + right_1 e, g = 1 / (j w - lam), c = g u
+                    ur = r0r + r1r * er - r1i * ei
+                    ui = r0i + r1r * ei + r1i * er
+                    dr = -lr
+                    di = omega[k0 + k] - li
+                    q = 1.0 / (dr * dr + di * di)
+                    gr = dr * q
+                    gi = -di * q
+                    cr[k] = gr * ur - gi * ui
+                    ci[k] = gr * ui + gi * ur
+                for p in range(n_rows):
+                    pr = left[v, p, i].real
+                    pim = left[v, p, i].imag
+                    for k in range(kb):
+                        hr[p, k] += pr * cr[k] - pim * ci[k]
+                        hi[p, k] += pr * ci[k] + pim * cr[k]
+            for p in range(n_rows):
+                acc = 0.0
+                for k in range(kb):
+                    acc += weight[p, k0 + k] * (hr[p, k] * hr[p, k] + hi[p, k] * hi[p, k])
+                out[v, p] += acc
+
+
 JACOBI_LANES = 32  # variants rotated together: one vector loop per rotation, in L1
 
 
@@ -384,6 +454,11 @@ def _symmetric_eigvals(K, d, tol, max_sweeps, lam, converged):  # pragma: no cov
                     j -= 1
                 lam[v, j + 1] = x
 
+
+# the sums over frequency may be reordered (vectorised); agreement is tested to 1e-12
+residue_spectra = (njit(cache=True, nogil=True, error_model="numpy",
+                        fastmath={"contract", "reassoc"})(_residue_spectra)
+                   if njit is not None else None)
 
 # contraction to FMA only: the rotations stay as written, so lanes do not differ
 symmetric_eigvals = (njit(cache=True, nogil=True, error_model="numpy",

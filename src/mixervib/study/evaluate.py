@@ -223,6 +223,33 @@ def _ride(study: Study, modal: _Modal, wheelbase):
                                        "front_susp_defl", "rear_susp_defl")] + [len(OUTPUTS)]
     nv = modal.ev.shape[0]
     out = {c: np.empty(nv) for c in METRIC_COLUMNS["ride"]}
+    columns = ("seat_disp_rms_m", "seat_rel_disp_rms_m", "front_susp_defl_rms_m",
+               "rear_susp_defl_rms_m", "actuator_force_rms_n")
+    from mixervib.linear import kernels
+
+    if kernels.residue_spectra is not None:
+        # the trapezoid rule as weights, the road spectrum (and Wk^2 for the seat's
+        # acceleration) folded in: out = sum_k weight_k |H_k|^2
+        tw = np.zeros(f.size)
+        tw[1:] += 0.5 * np.diff(f)
+        tw[:-1] += 0.5 * np.diff(f)
+        weight = np.tile(gz * tw, (len(rows), 1))
+        weight[0] *= w2
+        # the rear input's delay: one cos/sin row per distinct wheelbase (usually one)
+        delays, delay_of = np.unique(wheelbase / v, return_inverse=True)
+        phase = (2 * np.pi * f)[None, :] * delays[:, None]
+        sums = np.empty((nv, len(rows)))
+        kernels.residue_spectra(
+            np.ascontiguousarray(modal.ev), np.ascontiguousarray(modal.left[:, rows, :]),
+            np.ascontiguousarray(modal.right), np.ascontiguousarray(modal.D[:, rows, :]),
+            delay_of.astype(np.int64).ravel(), np.cos(phase), np.sin(phase), 2 * np.pi * f,
+            weight, sums)
+        a_w = np.sqrt(sums[:, 0])
+        out["a_w_rms"] = a_w
+        out["a8"] = a_w * math.sqrt(study.exposure_h / 8.0)
+        for j, col in enumerate(columns, start=1):
+            out[col] = np.sqrt(sums[:, j])
+        return out
     for k0 in range(0, nv, SUB_BATCH):
         sl = slice(k0, min(nv, k0 + SUB_BATCH))
         block = modal.subset(np.arange(nv)[sl])
@@ -235,9 +262,7 @@ def _ride(study: Study, modal: _Modal, wheelbase):
         a_w = np.sqrt(np.trapezoid(w2 * psd[:, 0], f, axis=1))
         out["a_w_rms"][sl] = a_w
         out["a8"][sl] = a_w * math.sqrt(study.exposure_h / 8.0)
-        for j, col in enumerate(("seat_disp_rms_m", "seat_rel_disp_rms_m",
-                                 "front_susp_defl_rms_m", "rear_susp_defl_rms_m",
-                                 "actuator_force_rms_n"), start=1):
+        for j, col in enumerate(columns, start=1):
             out[col][sl] = np.sqrt(np.trapezoid(psd[:, j], f, axis=1))
     return out
 

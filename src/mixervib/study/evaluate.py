@@ -208,17 +208,28 @@ def _damping(modal: _Modal, m_diag: np.ndarray, seat: int):
     return zeta_seat, zeta.min(axis=1), stable, max_re
 
 
-def _ride(study: Study, modal: _Modal, wheelbase):
-    """Spectral ride metrics per case of ``modal``'s closed loops (the route of
-    :func:`mixervib.comfort.ride.ride`, without engine and drum harmonics)."""
+@functools.lru_cache(maxsize=8)
+def _ride_grid(speed_kmh: float, road_class: str):
+    """The spectral route's grid (Hz), the road's displacement PSD in time (m^2/Hz) and
+    Wk^2 on it, once per speed and road (read-only arrays, shared by every chunk)."""
     from mixervib.comfort.ride import N_MIN
     from mixervib.comfort.weighting import WEIGHTINGS
     from mixervib.excitation.road import class_level, road_psd
 
-    v = study.speed_kmh / 3.6
+    v = speed_kmh / 3.6
     f = np.geomspace(max(N_MIN * v, 0.02), 200.0, RIDE_POINTS)
-    gz = road_psd(f / v, class_level(study.road_class)) / v
+    gz = road_psd(f / v, class_level(road_class)) / v
     w2 = WEIGHTINGS["Wk"].magnitude(f) ** 2
+    for a in (f, gz, w2):
+        a.setflags(write=False)
+    return f, gz, w2
+
+
+def _ride(study: Study, modal: _Modal, wheelbase):
+    """Spectral ride metrics per case of ``modal``'s closed loops (the route of
+    :func:`mixervib.comfort.ride.ride`, without engine and drum harmonics)."""
+    v = study.speed_kmh / 3.6
+    f, gz, w2 = _ride_grid(study.speed_kmh, study.road_class)
     rows = [OUTPUTS.index(o) for o in ("seat_acc", "seat_disp", "seat_rel_disp",
                                        "front_susp_defl", "rear_susp_defl")] + [len(OUTPUTS)]
     nv = modal.ev.shape[0]

@@ -40,11 +40,13 @@ before any case is evaluated; each problem is one line naming the entry.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
 import tomllib
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +54,15 @@ import numpy as np
 from mixervib.errors import MixervibError
 from mixervib.params.loading import LOAD_CASES
 from mixervib.params.schema import SPEC_BY_NAME, suggest
+
+
+@functools.lru_cache(maxsize=8)
+def _base_params(preset, params_path, stamp):
+    """The study's parameter set, parsed once per process (and file version): every
+    chunk of a sweep starts from it."""
+    from mixervib.params.io import load_params
+
+    return load_params(preset=preset, path=params_path)
 
 
 class StudyError(MixervibError, ValueError):
@@ -183,12 +194,20 @@ class Study:
         return tuple(cols) + (("feasible",) if self.constraints else ())
 
     def base_params(self):
-        from mixervib.params.io import load_params
-
-        return load_params(preset=self.preset, path=self.params_path)
+        stamp = None
+        if self.params_path is not None:  # an edited file is read again
+            try:
+                stamp = Path(self.params_path).stat().st_mtime_ns
+            except OSError:
+                stamp = None  # load_params reports the missing file
+        return _base_params(self.preset, self.params_path, stamp)
 
     def digest(self) -> str:
         """A hash of everything that decides the results (not of the file's layout)."""
+        return self._digest
+
+    @cached_property
+    def _digest(self) -> str:  # a frozen study: computed once (every chunk asks)
         d = self.to_dict()
         d.pop("source")
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]

@@ -343,18 +343,15 @@ def case_study_throughput(repeat):
     return r
 
 
-def case_study_dask(tmp_dir):
+def case_study_dask(tmp_dir, study, what):
     """The same study through a LocalCluster of two workers against local: the cluster's
     start-up timed apart, then the per-chunk overhead over perfect two-way scaling."""
     import shutil
-    from dataclasses import replace
 
     from dask.distributed import Client, LocalCluster
 
     from mixervib.study.runner import evaluate_chunk, read_results, sweep
-    from mixervib.study.spec import parse_study
 
-    study = replace(parse_study(STUDY_BENCH), chunk_size=50)
     out = Path(tmp_dir)
     shutil.rmtree(out, ignore_errors=True)
     sweep(study, out / "warm.parquet", progress=False)  # warm-up, as for every baseline
@@ -377,8 +374,8 @@ def case_study_dask(tmp_dir):
     same = read_results(out / "dask.parquet") == read_results(out / "local.parquet")
     shutil.rmtree(out, ignore_errors=True)
     n = study.n_chunks
-    return {"case": f"study through a Dask LocalCluster (2 workers), {study.n_cases:,} cases, "
-                    f"{n} chunks of {study.chunk_size}",
+    return {"case": f"{what} through a Dask LocalCluster (2 workers), {study.n_cases:,} "
+                    f"cases, {n} chunks of {study.chunk_size}",
             "ours_s": t_dask, "baseline": "the same sweep, scheduler local (one process)",
             "baseline_s": t_local, "ratio": t_local / t_dask,
             "max_rel_error": 0.0 if same else float("inf"),
@@ -400,10 +397,14 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     import warnings
+    from dataclasses import replace
 
     import mixervib as mv
     from mixervib.errors import ImplausibleParameterWarning
     from mixervib.files import write_text
+    from mixervib.study.spec import parse_study, read_study
+
+    examples = Path(__file__).resolve().parent.parent / "examples"
 
     warnings.simplefilter("ignore", ImplausibleParameterWarning)  # the scattered variants
     car = mv.HalfCar(mv.load_params(preset="paper"))
@@ -419,7 +420,12 @@ def main(argv=None) -> int:
         ("import", case_import),
         ("streamed record", lambda: case_stream(10 * args.steps)),
         ("study throughput", lambda: case_study_throughput(args.repeat)),
-        ("study on Dask", lambda: case_study_dask(Path(args.out).parent / "bench-study")),
+        ("study on Dask", lambda: case_study_dask(
+            Path(args.out).parent / "bench-study",
+            replace(parse_study(STUDY_BENCH), chunk_size=50), "study (modes, peak)")),
+        ("seat study on Dask", lambda: case_study_dask(
+            Path(args.out).parent / "bench-study", read_study(examples / "study-seat.toml"),
+            "examples/study-seat.toml (ride metrics too)")),
     ]
     if args.only:
         cases = [c for c in cases if any(word in c[0] for word in args.only)]

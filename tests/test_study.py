@@ -228,22 +228,30 @@ def _tables_equal(a, b):
     assert ta.equals(tb)
 
 
-def test_killed_sweep_resumes_to_the_same_file(tmp_path):
-    path = _study(tmp_path, chunk=3, n=8)
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT], ids=["kill-9", "ctrl-c"])
+def test_killed_sweep_resumes_to_the_same_file(tmp_path, sig):
+    path = _study(tmp_path, chunk=3, n=40)  # 160 chunks: the run outlasts the signal
     study = read_study(path)
     ref = tmp_path / "ref.parquet"
     sweep(study, ref, progress=False)
     out = tmp_path / "r.parquet"
     parts = tmp_path / "r.parquet.parts"
     proc = subprocess.Popen([sys.executable, "-m", "mixervib.cli", "sweep", str(path), "-o",
-                             str(out), "--quiet"], stderr=subprocess.PIPE)
+                             str(out), "--quiet"], stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 120
     while time.time() < deadline and len(list(parts.glob("chunk-*.parquet"))) < 3:
         time.sleep(0.01)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    proc.send_signal(sig)
+    _, err = proc.communicate()
     written = len(list(parts.glob("chunk-*.parquet")))
     assert not out.exists() and 3 <= written < study.n_chunks, written
+    assert sorted(p.name for p in parts.iterdir() if not p.name.startswith("chunk-")) == [
+        "manifest.json"]  # no half-written part, hidden or not
+    if sig == signal.SIGINT:  # one line saying what is saved and how to go on
+        assert proc.returncode == 130 and "Traceback" not in err
+        lines = err.strip().splitlines()
+        assert len(lines) == 1 and f"{written} of {study.n_chunks} chunks" in lines[0]
+        assert "--resume" in lines[0]
     with pytest.raises(StudyError, match="unfinished run"):
         sweep(study, out, progress=False)
     summary = sweep(study, out, resume=True, progress=False)

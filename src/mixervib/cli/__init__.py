@@ -204,13 +204,16 @@ def main(argv=None) -> int:
     warnings.showwarning = _showwarning
     try:
         args = build_parser().parse_args(argv)
-        args.func(args)
+        code = args.func(args)  # a command returns an exit status only when not 0
     except MixervibError as exc:
         print(f"mixervib: error: {exc}", file=sys.stderr)
         return 2
     except BrokenPipeError:
         return 0
-    return 0
+    except KeyboardInterrupt:  # Ctrl-C: files are written atomically, nothing to clean
+        print("\nmixervib: interrupted", file=sys.stderr)
+        return 130
+    return code or 0
 
 
 if __name__ == "__main__":

@@ -17,8 +17,19 @@ def cmd_sweep(args):
     from mixervib.study.runner import sweep
 
     study = _study(args)  # every check of the file before any work
-    result = sweep(study, Path(args.output), scheduler=args.scheduler, workers=args.workers,
-                   resume=args.resume, progress=not args.quiet)
+    out = Path(args.output)
+    try:
+        result = sweep(study, out, scheduler=args.scheduler, workers=args.workers,
+                       resume=args.resume, progress=not args.quiet)
+    except KeyboardInterrupt:
+        import sys
+
+        from mixervib.study.runner import saved_chunks
+
+        print(f"\nmixervib: interrupted: {saved_chunks(out)} of {study.n_chunks} chunks are "
+              f"saved beside {out}; the same command with --resume finishes the rest",
+              file=sys.stderr)
+        return 130
     counts = ", ".join(f"{k} {v}" for k, v in result["status_counts"].items())
     _emit(args, result, f"{result['cases']} cases in {result['chunks']} chunks "
           f"({result['evaluated_chunks']} evaluated now, {result['seconds']:.1f} s): "

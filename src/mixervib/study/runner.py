@@ -107,6 +107,12 @@ def _done_chunks(parts: Path) -> set[int]:
     return {int(p.stem.split("-")[1]) for p in parts.glob("chunk-*.parquet")}
 
 
+def saved_chunks(out: str | Path) -> int:
+    """How many chunks of an unfinished sweep into ``out`` are on disk (0 when none)."""
+    parts = _parts_dir(Path(out))
+    return len(_done_chunks(parts)) if parts.is_dir() else 0
+
+
 def sweep(study: Study, out: str | Path, scheduler: str = "local", workers: int | None = None,
           resume: bool = False, progress: bool = True,
           on_chunk: Callable[[int], None] | None = None) -> dict:

@@ -1,9 +1,10 @@
 """mixervib benchmarks: each case timed against the library a user would otherwise call.
 
 Prints one table and writes ``{"rows": [{"case", "ours_s", "baseline", "baseline_s",
-"ratio", "max_rel_error", ...}], "fem_timings": [...]}`` to ``--out``. BLAS is pinned to
-one thread before numpy loads, every timing is the median of repeated runs after a
-warm-up, in this one process, and the spread (min to max) is printed beside it.
+"ratio", "max_rel_error", ...}], "fem_timings": [...], "roofs", "thread_pools"}`` to
+``--out``. BLAS is pinned to one thread (environment before numpy loads, then
+threadpoolctl, whose report is printed and saved); every timing is the median of
+repeated runs after a warm-up, in this one process, with the spread (min to max).
 """
 
 from __future__ import annotations
@@ -22,6 +23,11 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+from threadpoolctl import threadpool_info, threadpool_limits  # noqa: E402
+
+# the environment above covers subprocesses and libraries read at load time; threadpoolctl
+# pins every BLAS/OpenMP pool already loaded in this process, and reports what it pinned
+threadpool_limits(limits=1)
 
 
 def machine_roofs() -> dict:
@@ -432,6 +438,7 @@ def main(argv=None) -> int:
     rows = []
     for label, fn in cases:
         print(f"running {label} ...", file=sys.stderr, flush=True)
+        threadpool_limits(limits=1)  # again: scipy and numba load their own pools late
         rows.append(fn())
     print(f"{'case':<74} {'ours s':>9} {'baseline':<36} {'base s':>9} {'ratio':>7} "
           f"{'max err':>9}")
@@ -470,8 +477,12 @@ def main(argv=None) -> int:
         print(f"FE {r['step']:<52} {r['seconds']:>9.3f} s")
     if timings:
         print(f"FE static plus modal run, in all: {sum(r['seconds'] for r in timings):.2f} s")
+    pools = [{k: p.get(k) for k in ("user_api", "internal_api", "version", "num_threads")}
+             for p in threadpool_info()]
+    print("thread pools: " + "; ".join(f"{p['internal_api']} {p['version']}: "
+                                       f"{p['num_threads']} thread(s)" for p in pools))
     write_text(Path(args.out), json.dumps({"rows": rows, "fem_timings": timings,
-                                           "roofs": roofs}, indent=2))
+                                           "roofs": roofs, "thread_pools": pools}, indent=2))
     print(f"wrote {args.out}", file=sys.stderr)
     return 0
 

@@ -225,57 +225,65 @@ def _ride_grid(speed_kmh: float, road_class: str):
     return f, gz, w2
 
 
+RIDE_ROWS = [OUTPUTS.index(o) for o in ("seat_acc", "seat_disp", "seat_rel_disp",
+                                         "front_susp_defl", "rear_susp_defl")] + [len(OUTPUTS)]
+RMS_COLUMNS = ("seat_disp_rms_m", "seat_rel_disp_rms_m", "front_susp_defl_rms_m",
+               "rear_susp_defl_rms_m", "actuator_force_rms_n")  # RIDE_ROWS[1:]
+
+
 def _ride(study: Study, modal: _Modal, wheelbase):
     """Spectral ride metrics per case of ``modal``'s closed loops (the route of
-    :func:`mixervib.comfort.ride.ride`, without engine and drum harmonics)."""
-    v = study.speed_kmh / 3.6
-    f, gz, w2 = _ride_grid(study.speed_kmh, study.road_class)
-    rows = [OUTPUTS.index(o) for o in ("seat_acc", "seat_disp", "seat_rel_disp",
-                                       "front_susp_defl", "rear_susp_defl")] + [len(OUTPUTS)]
-    nv = modal.ev.shape[0]
-    out = {c: np.empty(nv) for c in METRIC_COLUMNS["ride"]}
-    columns = ("seat_disp_rms_m", "seat_rel_disp_rms_m", "front_susp_defl_rms_m",
-               "rear_susp_defl_rms_m", "actuator_force_rms_n")
+    :func:`mixervib.comfort.ride.ride`, without engine and drum harmonics): the integrals
+    of |H|^2 times the road spectrum (and Wk^2 for the seat's acceleration) by the
+    trapezoid rule, compiled (numba) or on stacked arrays."""
     from mixervib.linear import kernels
 
-    if kernels.residue_spectra is not None:
-        # the trapezoid rule as weights, the road spectrum (and Wk^2 for the seat's
-        # acceleration) folded in: out = sum_k weight_k |H_k|^2
-        tw = np.zeros(f.size)
-        tw[1:] += 0.5 * np.diff(f)
-        tw[:-1] += 0.5 * np.diff(f)
-        weight = np.tile(gz * tw, (len(rows), 1))
-        weight[0] *= w2
-        # the rear input's delay: one cos/sin row per distinct wheelbase (usually one)
-        delays, delay_of = np.unique(wheelbase / v, return_inverse=True)
-        phase = (2 * np.pi * f)[None, :] * delays[:, None]
-        sums = np.empty((nv, len(rows)))
-        kernels.residue_spectra(
-            np.ascontiguousarray(modal.ev), np.ascontiguousarray(modal.left[:, rows, :]),
-            np.ascontiguousarray(modal.right), np.ascontiguousarray(modal.D[:, rows, :]),
-            delay_of.astype(np.int64).ravel(), np.cos(phase), np.sin(phase), 2 * np.pi * f,
-            weight, sums)
-        a_w = np.sqrt(sums[:, 0])
-        out["a_w_rms"] = a_w
-        out["a8"] = a_w * math.sqrt(study.exposure_h / 8.0)
-        for j, col in enumerate(columns, start=1):
-            out[col] = np.sqrt(sums[:, j])
-        return out
+    f, gz, w2 = _ride_grid(study.speed_kmh, study.road_class)
+    delays = wheelbase / (study.speed_kmh / 3.6)  # the rear input's, s
+    sums = (_ride_sums_stacked if kernels.residue_spectra is None else _ride_sums_compiled)(
+        modal, delays, f, gz, w2)
+    a_w = np.sqrt(sums[:, 0])
+    out = {"a_w_rms": a_w, "a8": a_w * math.sqrt(study.exposure_h / 8.0)}
+    for j, col in enumerate(RMS_COLUMNS, start=1):
+        out[col] = np.sqrt(sums[:, j])
+    return out
+
+
+def _ride_sums_compiled(modal: _Modal, delays, f, gz, w2):
+    from mixervib.linear import kernels
+
+    tw = np.zeros(f.size)  # the trapezoid rule as weights
+    tw[1:] += 0.5 * np.diff(f)
+    tw[:-1] += 0.5 * np.diff(f)
+    weight = np.tile(gz * tw, (len(RIDE_ROWS), 1))
+    weight[0] *= w2
+    # one cos/sin row per distinct delay (usually one: the wheelbase rarely varies)
+    distinct, delay_of = np.unique(delays, return_inverse=True)
+    phase = (2 * np.pi * f)[None, :] * distinct[:, None]
+    sums = np.empty((modal.ev.shape[0], len(RIDE_ROWS)))
+    kernels.residue_spectra(
+        np.ascontiguousarray(modal.ev), np.ascontiguousarray(modal.left[:, RIDE_ROWS, :]),
+        np.ascontiguousarray(modal.right), np.ascontiguousarray(modal.D[:, RIDE_ROWS, :]),
+        delay_of.astype(np.int64).ravel(), np.cos(phase), np.sin(phase), 2 * np.pi * f,
+        weight, sums)
+    return sums
+
+
+def _ride_sums_stacked(modal: _Modal, delays, f, gz, w2):
+    nv = modal.ev.shape[0]
+    sums = np.empty((nv, len(RIDE_ROWS)))
     for k0 in range(0, nv, SUB_BATCH):
         sl = slice(k0, min(nv, k0 + SUB_BATCH))
         block = modal.subset(np.arange(nv)[sl])
         nb = block.ev.shape[0]
-        delays = np.zeros((nb, 2))
-        delays[:, 1] = wheelbase[sl] / v
-        H = block.response(rows, (1.0, 1.0), np.broadcast_to(2 * np.pi * f, (nb, f.size)),
-                           delays)
+        d = np.zeros((nb, 2))
+        d[:, 1] = delays[sl]
+        H = block.response(RIDE_ROWS, (1.0, 1.0), np.broadcast_to(2 * np.pi * f, (nb, f.size)),
+                           d)
         psd = np.abs(H) ** 2 * gz
-        a_w = np.sqrt(np.trapezoid(w2 * psd[:, 0], f, axis=1))
-        out["a_w_rms"][sl] = a_w
-        out["a8"][sl] = a_w * math.sqrt(study.exposure_h / 8.0)
-        for j, col in enumerate(columns, start=1):
-            out[col][sl] = np.sqrt(np.trapezoid(psd[:, j], f, axis=1))
-    return out
+        sums[sl, 0] = np.trapezoid(w2 * psd[:, 0], f, axis=1)
+        sums[sl, 1:] = np.trapezoid(psd[:, 1:], f, axis=2)
+    return sums
 
 
 def evaluate_cases(study: Study, cases) -> dict[str, list]:

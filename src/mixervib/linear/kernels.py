@@ -27,9 +27,12 @@ arrays.
 ``symmetric_eigvals`` gives the eigenvalues of many small symmetric matrices
 D K D by cyclic Jacobi rotations run in lockstep over lanes of variants (the rotations
 of 32 variants at once are one vector loop); Jacobi is backward stable and, with the
-relative stopping test used here, gives even the small eigenvalues to full relative
-accuracy (Demmel and Veselic 1992). Lanes that do not converge are reported, and
-:func:`mixervib.linear.batch.batched_modes` sends them to LAPACK.
+relative stopping test used here, gives the small eigenvalues of a positive definite
+matrix D A D (A well conditioned, D any scaling: a stiffness matrix scaled by masses)
+to full relative accuracy, where LAPACK's QR route gives them only to eps times the
+largest (Demmel and Veselic, SIAM J. Matrix Anal. Appl. 13, 1992). Lanes that do not
+converge are reported, and :func:`mixervib.linear.batch.batched_modes` sends them to
+LAPACK.
 """
 
 from __future__ import annotations

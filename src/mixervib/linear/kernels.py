@@ -84,6 +84,25 @@ def givens_pattern(pattern: np.ndarray) -> np.ndarray:
     return np.array(pairs, dtype=np.int64).reshape(-1, 2)
 
 
+def _rotate_rows_py(Ar, Ai, c, r, j0, j1, cg, sr, si):  # pragma: no cover - compiled
+    """Rows c and r of the complex lanes (Ar + j Ai)[:, j0:j1, :] times the rotation
+    [[cg, s], [-conj(s), cg]] (s = sr + j si per lane)."""
+    for j in range(j0, j1):
+        for lane in range(Ar.shape[2]):
+            xr = Ar[c, j, lane]
+            xi = Ai[c, j, lane]
+            yr = Ar[r, j, lane]
+            yi = Ai[r, j, lane]
+            Ar[c, j, lane] = cg[lane] * xr + sr[lane] * yr - si[lane] * yi
+            Ai[c, j, lane] = cg[lane] * xi + sr[lane] * yi + si[lane] * yr
+            Ar[r, j, lane] = cg[lane] * yr - sr[lane] * xr - si[lane] * xi
+            Ai[r, j, lane] = cg[lane] * yi - sr[lane] * xi + si[lane] * xr
+
+
+_rotate_rows = (njit(cache=True, nogil=True, fastmath={"contract"}, inline="always")(
+    _rotate_rows_py) if njit is not None else None)
+
+
 def _second_order_frf(K, C, M, F0, F1, pairs, nz_out, nz_row, nz_order, nz_coef, w, H,
                       singular_at):  # pragma: no cover - compiled
     """H[o, j, k] (a float (..., 2) view of complex) = sum over the nonzeros of the
@@ -147,27 +166,8 @@ def _second_order_frf(K, C, M, F0, F1, pairs, nz_out, nz_row, nz_order, nz_coef,
                 Zi[c, c, lane] = ui * rho
                 Zr[r, c, lane] = 0.0
                 Zi[r, c, lane] = 0.0
-            for j in range(c + 1, n):
-                for lane in range(L):
-                    xr = Zr[c, j, lane]
-                    xi = Zi[c, j, lane]
-                    yr = Zr[r, j, lane]
-                    yi = Zi[r, j, lane]
-                    # x' = cg x + s y ; y' = -conj(s) x + cg y
-                    Zr[c, j, lane] = cg[lane] * xr + sr[lane] * yr - si[lane] * yi
-                    Zi[c, j, lane] = cg[lane] * xi + sr[lane] * yi + si[lane] * yr
-                    Zr[r, j, lane] = cg[lane] * yr - sr[lane] * xr - si[lane] * xi
-                    Zi[r, j, lane] = cg[lane] * yi - sr[lane] * xi + si[lane] * xr
-            for j in range(b):
-                for lane in range(L):
-                    xr = Xr[c, j, lane]
-                    xi = Xi[c, j, lane]
-                    yr = Xr[r, j, lane]
-                    yi = Xi[r, j, lane]
-                    Xr[c, j, lane] = cg[lane] * xr + sr[lane] * yr - si[lane] * yi
-                    Xi[c, j, lane] = cg[lane] * xi + sr[lane] * yi + si[lane] * yr
-                    Xr[r, j, lane] = cg[lane] * yr - sr[lane] * xr - si[lane] * xi
-                    Xi[r, j, lane] = cg[lane] * yi - sr[lane] * xi + si[lane] * xr
+            _rotate_rows(Zr, Zi, c, r, c + 1, n, cg, sr, si)
+            _rotate_rows(Xr, Xi, c, r, 0, b, cg, sr, si)
         for c in range(n - 1, -1, -1):
             for r in range(c + 1, n):
                 for j in range(b):

@@ -62,14 +62,12 @@ def batched_modes(M: np.ndarray, K: np.ndarray) -> np.ndarray:
         raise AnalysisInputError("M and K must be stacks of equal square matrices")
     m_diag = np.einsum("vii->vi", M)
     if np.abs(M).sum() == np.abs(m_diag).sum():  # diagonal M (the half-car's)
-        d = 1.0 / np.sqrt(m_diag)
-        S = None
+        S, d = K, 1.0 / np.sqrt(m_diag)  # the kernel scales K by d on the fly
     else:
         L = np.linalg.cholesky(M)
         Linv = np.linalg.inv(L)
-        S = Linv @ K @ np.swapaxes(Linv, 1, 2)
-        d = np.ones(m_diag.shape)
-    lam = _symmetric_eigvals(K if S is None else S, d)
+        S, d = Linv @ K @ np.swapaxes(Linv, 1, 2), np.ones(m_diag.shape)
+    lam = _symmetric_eigvals(S, d)
     return np.sqrt(np.clip(lam, 0.0, None))
 
 

@@ -46,7 +46,6 @@ import json
 import math
 import tomllib
 from dataclasses import dataclass, field
-from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -206,7 +205,7 @@ class Study:
         """A hash of everything that decides the results (not of the file's layout)."""
         return self._digest
 
-    @cached_property
+    @functools.cached_property
     def _digest(self) -> str:  # a frozen study: computed once (every chunk asks)
         d = self.to_dict()
         d.pop("source")

@@ -245,8 +245,11 @@ def test_killed_sweep_resumes_to_the_same_file(tmp_path, sig):
     _, err = proc.communicate()
     written = len(list(parts.glob("chunk-*.parquet")))
     assert not out.exists() and 3 <= written < study.n_chunks, written
-    assert sorted(p.name for p in parts.iterdir() if not p.name.startswith("chunk-")) == [
-        "manifest.json"]  # no half-written part, hidden or not
+    others = sorted(p.name for p in parts.iterdir() if not p.name.startswith("chunk-"))
+    if sig == signal.SIGKILL:  # no clean-up runs: a temporary may stay, hidden and ignored
+        assert [n for n in others if not n.startswith(".chunk-")] == ["manifest.json"]
+    else:  # interrupted cleanly: no temporary left at all
+        assert others == ["manifest.json"]
     if sig == signal.SIGINT:  # one line saying what is saved and how to go on
         assert proc.returncode == 130 and "Traceback" not in err
         lines = err.strip().splitlines()

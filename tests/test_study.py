@@ -293,6 +293,18 @@ def test_dask_local_cluster_survives_a_killed_worker(tmp_path):
     _tables_equal(out, ref)
 
 
+def test_unreachable_scheduler_is_one_clear_error_and_writes_nothing(tmp_path, monkeypatch):
+    from mixervib.study import runner
+
+    monkeypatch.setattr(runner, "CONNECT_TIMEOUT_S", 1)
+    study = read_study(_study(tmp_path))
+    out = tmp_path / "r.parquet"
+    with pytest.raises(StudyError, match="could not be reached in 1 s") as info:
+        sweep(study, out, scheduler="tcp://127.0.0.1:1", progress=False)
+    assert "\n" not in str(info.value)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["study.toml"]
+
+
 def test_sweep_with_workers_starts_a_local_cluster(tmp_path):
     pytest.importorskip("distributed")
     path = _study(tmp_path, chunk=6)

@@ -12,6 +12,7 @@ it ran.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import socket
@@ -167,59 +168,78 @@ def sweep(study: Study, out: str | Path, scheduler: str = "local", workers: int 
         if old.get("digest") != digest:
             raise StudyError(f"{parts} belongs to another study (or to an edited one); "
                              "accepted: remove it, or another output file")
-    parts.mkdir(parents=True, exist_ok=True)
-    write_text(manifest, json.dumps({"digest": digest, "chunks": study.n_chunks,
-                                     "cases": study.n_cases}))
-    done = _done_chunks(parts) if resume else set()
-    todo = [c for c in range(study.n_chunks) if c not in done]
-    bar = Progress(study.n_cases, sum(len(chunk_cases(study, c)) for c in done),
-                   enabled=progress)
-    log_path = out.with_name(out.name + ".log")
-    t0 = time.perf_counter()
-    with open(log_path, "a", encoding="utf-8") as log:
-        def finished(chunk, cols, entry):
-            _write_part(parts, study, chunk, cols)
-            entry["scheduler"] = scheduler if workers is None else f"LocalCluster({workers})"
-            log.write(json.dumps(entry) + "\n")
-            log.flush()
-            bar.update(len(cols["case"]))
-            if on_chunk is not None:
-                on_chunk(chunk)
+    with contextlib.ExitStack() as stack:
+        # connect before anything is written: an unreachable scheduler leaves no files
+        client = (None if scheduler == "local" and workers is None
+                  else stack.enter_context(_dask_client(scheduler, workers)))
+        parts.mkdir(parents=True, exist_ok=True)
+        write_text(manifest, json.dumps({"digest": digest, "chunks": study.n_chunks,
+                                         "cases": study.n_cases}))
+        done = _done_chunks(parts) if resume else set()
+        todo = [c for c in range(study.n_chunks) if c not in done]
+        bar = Progress(study.n_cases, sum(len(chunk_cases(study, c)) for c in done),
+                       enabled=progress)
+        log_path = out.with_name(out.name + ".log")
+        t0 = time.perf_counter()
+        with open(log_path, "a", encoding="utf-8") as log:
+            def finished(chunk, cols, entry):
+                _write_part(parts, study, chunk, cols)
+                entry["scheduler"] = (scheduler if workers is None
+                                      else f"LocalCluster({workers})")
+                log.write(json.dumps(entry) + "\n")
+                log.flush()
+                bar.update(len(cols["case"]))
+                if on_chunk is not None:
+                    on_chunk(chunk)
 
-        if scheduler == "local" and workers is None:
-            sd = study.to_dict()
-            for c in todo:
-                finished(*evaluate_chunk(sd, c))
-        else:
-            _run_dask(study, todo, scheduler, workers, finished)
+            if client is None:
+                sd = study.to_dict()
+                for c in todo:
+                    finished(*evaluate_chunk(sd, c))
+            else:
+                _run_dask(client, study, todo, finished)
     _join(parts, out, study)
     return _summary(out, study, len(todo), time.perf_counter() - t0)
 
 
-def _run_dask(study: Study, todo: list[int], scheduler: str, workers, finished):
+CONNECT_TIMEOUT_S = 30  # to reach a Dask scheduler given by address
+
+
+@contextlib.contextmanager
+def _dask_client(scheduler: str, workers: int | None):
+    """A Dask client: of a LocalCluster of ``workers`` processes (``scheduler`` local) or
+    connected to the scheduler at that address; one clear error when it cannot be had."""
     try:
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import Client, LocalCluster
     except ImportError:
         raise StudyError("the Dask executor needs dask.distributed: pip install "
                          "'mixervib[study]'") from None
-    cluster = None
-    if scheduler == "local":
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
-    try:
-        sd = study.to_dict()
-        futures = [client.submit(evaluate_chunk, sd, c, key=f"mixervib-chunk-{c}-"
-                                 f"{study.digest()}", pure=False) for c in todo]
-        for fut in as_completed(futures):
-            finished(*fut.result())
-            fut.release()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    with contextlib.ExitStack() as stack:
+        if scheduler == "local":
+            cluster = stack.enter_context(LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True,
+                dashboard_address=None))
+            client = stack.enter_context(Client(cluster))
+        else:
+            try:
+                client = stack.enter_context(Client(scheduler,
+                                                    timeout=f"{CONNECT_TIMEOUT_S}s"))
+            except (OSError, TimeoutError) as exc:
+                raise StudyError(f"scheduler = {scheduler!r} could not be reached in "
+                                 f"{CONNECT_TIMEOUT_S} s ({exc.__class__.__name__}); "
+                                 "accepted: the address of a running Dask scheduler") from None
+        yield client
+
+
+def _run_dask(client, study: Study, todo: list[int], finished):
+    from dask.distributed import as_completed
+
+    sd = study.to_dict()
+    futures = [client.submit(evaluate_chunk, sd, c, key=f"mixervib-chunk-{c}-"
+                             f"{study.digest()}", pure=False) for c in todo]
+    for fut in as_completed(futures):
+        finished(*fut.result())
+        fut.release()
 
 
 def _join(parts: Path, out: Path, study: Study):

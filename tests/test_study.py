@@ -376,3 +376,16 @@ def test_sweep_report_writes_plots_and_a_self_contained_page(tmp_path):
     assert html.count("data:image/png;base64,") == 3 and "src=\"http" not in html
     assert d["cases"] == study.n_cases and set(d["sobol_first_order"]) >= {"k_P", "iff_gain"}
     assert d["feasible_region"]["x"] == "k_P" and d["feasible_region"]["y"] == "iff_gain"
+
+
+def test_sweep_report_feasible_pair_is_completed_or_refused(tmp_path):
+    from mixervib.study.report import sweep_report
+
+    study = read_study(_study(tmp_path, chunk=12))
+    out = tmp_path / "r.parquet"
+    sweep(study, out, progress=False)
+    d = sweep_report(out, tmp_path / "one", y="k_P")  # the missing axis: the other input
+    assert (d["feasible_region"]["x"], d["feasible_region"]["y"]) == ("iff_gain", "k_P")
+    with pytest.raises(StudyError, match="both 'k_P'"):
+        sweep_report(out, tmp_path / "same", x="k_P", y="k_P")
+    assert not (tmp_path / "same").exists()

@@ -93,6 +93,12 @@ def sweep_report(path, out_dir, metric: str | None = None, x: str | None = None,
         if v is not None and v not in numeric_inputs:
             raise StudyError(f"{opt} {v!r} is not a numeric input of {path}; accepted: "
                              f"{', '.join(numeric_inputs)}")
+    if x is not None and x == y:
+        raise StudyError(f"--x and --y are both {x!r}; accepted: two different inputs")
+    # the feasible region's axes: as given; a missing one is the first other input
+    others = iter(n for n in numeric_inputs if n not in (x, y))
+    pair = [v if v is not None else next(others, None) for v in (x, y)]
+    pair = [v for v in pair if v is not None]
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise StudyError(f"-o {str(out)!r} is a file; accepted: a directory")
@@ -142,7 +148,6 @@ def sweep_report(path, out_dir, metric: str | None = None, x: str | None = None,
                  "explained by each input alone"))
 
     feas = np.array([bool(v) for v in results.get("feasible", [s == "ok" for s in status])])
-    pair = [v for v in (x, y) if v] or numeric_inputs[:2]
     region = None
     if len(pair) >= 2:
         px, py = _numeric(results[pair[0]]), _numeric(results[pair[1]])

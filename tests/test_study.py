@@ -114,9 +114,10 @@ def test_compiled_peak_search_equals_the_stacked_one(monkeypatch):
     mats = stacked_matrices(car, {"k_P": rng.uniform(2e4, 2e5, 40),
                                   "c_P": rng.uniform(100.0, 4000.0, 40)})
     gain = np.where(np.arange(40) % 2 == 0, 0.0, rng.uniform(1.0, 80.0, 40))
-    modal = ev._closed_loop(car.model, mats, gain)
+    lay = ev.layout_of(car)
+    modal = ev._closed_loop(lay, car.model, mats, gain)
     w1 = np.sqrt(np.linalg.eigvals(np.linalg.solve(mats["M"], mats["K"])).real.min(axis=1))
-    row = ev.OUTPUTS.index("seat_disp")
+    row = lay.outputs.index("seat_disp")
     monkeypatch.setattr(kernels, "window_peak", compiled)
     fast = ev._peak(modal, row, 0.5 * w1, 2.0 * w1)
     monkeypatch.setattr(kernels, "window_peak", twin)

@@ -14,6 +14,11 @@ def _study(args):
     return read_study(args.study)
 
 
+def _truck(study) -> dict:
+    """What the study ran on, for the JSON: its preset (as before), and its vehicle."""
+    return {"preset": study.preset} | ({"vehicle": study.vehicle} if study.vehicle else {})
+
+
 def cmd_sweep(args):
     from mixervib.study.runner import sweep
 
@@ -30,7 +35,7 @@ def cmd_sweep(args):
         return 130
     wrote(result["output"])
     counts = ", ".join(f"{k} {v}" for k, v in result["status_counts"].items())
-    emit(args, {"preset": study.preset, **result},
+    emit(args, {**_truck(study), **result},
          f"{result['cases']} cases in {result['chunks']} chunks ({result['evaluated_chunks']} "
          f"evaluated now, {result['seconds']:.1f} s): {counts}")
 
@@ -45,7 +50,7 @@ def cmd_optimise(args):
         raise StudyError(f"{args.study} has no [optimise] table; accepted: objective, "
                          "statistic, variables = { name = [low, high] }")
     res = optimise(study, progress=not args.quiet and not args.json)
-    emit(args, {"preset": study.preset, **res.to_dict()}, res.summary())
+    emit(args, {**_truck(study), **res.to_dict()}, res.summary())
 
 
 def cmd_sweep_report(args):

@@ -22,7 +22,7 @@ JACOBI_MAX_SWEEPS = 30  # 6 x 6 half-car matrices converge in 5 or 6
 
 
 def stacked_matrices(car, values: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """M, C, K, F0 and the output maps of ``car``'s model for every variant.
+    """M, C, K, F0, F1 and the output maps of ``car``'s model for every variant.
 
     ``values`` maps parameter names to arrays (one entry per variant); the others keep
     ``car``'s values. The vehicle turns them into its model's coefficients
@@ -46,8 +46,8 @@ def stacked_matrices(car, values: Mapping[str, np.ndarray]) -> dict[str, np.ndar
                     out[:, i, j] = mat[i][j].evaluate(env)
         return out
 
-    return {name: stack(getattr(sym, name)) for name in ("M", "C", "K", "F0", "Yq", "Yv",
-                                                          "Ya", "Y0")}
+    return {name: stack(getattr(sym, name)) for name in ("M", "C", "K", "F0", "F1", "Yq",
+                                                          "Yv", "Ya", "Y0", "Y1")}
 
 
 def batched_modes(M: np.ndarray, K: np.ndarray) -> np.ndarray:
@@ -98,13 +98,21 @@ def _symmetric_eigvals(K: np.ndarray, d: np.ndarray) -> np.ndarray:
 
 
 def state_matrices(mats: dict[str, np.ndarray], inputs: Sequence[int], output_row: np.ndarray):
-    """A, B, C of stacked mechanical models (no road-velocity terms), for one output.
+    """A, B, C, D of stacked mechanical models, for the outputs ``output_row`` (indices
+    into the model's outputs) and the ``inputs`` (indices).
 
-    ``output_row``: which output rows (indices into the model's outputs) to keep.
+    The inputs' derivative (tyre dampers, F1) enters B and D as in the single model; an
+    output that would read the input's derivative itself (D_dot, such as an axle's
+    acceleration or a damped tyre's force) has no place in (A, B, C, D) and is refused.
     """
     fo = first_order(mats["M"], mats["C"], mats["K"], mats["F0"][:, :, inputs],
-                     Yq=mats["Yq"][:, output_row], Yv=mats["Yv"][:, output_row],
-                     Ya=mats["Ya"][:, output_row], Y0=mats["Y0"][:, output_row][:, :, inputs])
+                     F1=mats["F1"][:, :, inputs], Yq=mats["Yq"][:, output_row],
+                     Yv=mats["Yv"][:, output_row], Ya=mats["Ya"][:, output_row],
+                     Y0=mats["Y0"][:, output_row][:, :, inputs],
+                     Y1=mats["Y1"][:, output_row][:, :, inputs])
+    if np.any(fo.D_dot):
+        raise AnalysisInputError("an output reads the road's velocity directly (D_dot); the "
+                                 "batched state form takes outputs without it")
     return fo.A, fo.B, fo.C, fo.D
 
 

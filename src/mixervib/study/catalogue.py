@@ -11,8 +11,12 @@ METRIC_GROUPS = {
     "transmissibility": "peak_transmissibility, peak_transmissibility_rad_s (road heave to "
                         "seat displacement, over 0.5 to 2 x mode 1, the case's controller)",
     "iff": "iff_stable, iff_peak_reduction_db (passive over IFF peak transmissibility)",
-    "ride": "a_w_rms, a8, seat_disp_rms_m, seat_rel_disp_rms_m, front_susp_defl_rms_m, "
-            "rear_susp_defl_rms_m, actuator_force_rms_n (ISO 8608 road, spectral route)",
+    "ride": "a_w_rms (vertical, Wk), a_w_x_rms and a_w_y_rms (fore-aft and lateral, Wd, "
+            "where the vehicle gives them), a_v_rms (with k = 1.4 on x and y), a8 (from the "
+            "axis that governs), seat_disp_rms_m, seat_rel_disp_rms_m, front_susp_defl_rms_m, "
+            "rear_susp_defl_rms_m (the foremost and rearmost axle's, the larger side), "
+            "max_susp_defl_rms_m (any axle), actuator_force_rms_n (ISO 8608 road, spectral "
+            "route, vertical Wk at the seat; two isotropic tracks on a spatial vehicle)",
 }
 
 MODE_COLUMNS = tuple(f"omega_{k}_rad_s" for k in range(1, 7)) + ("zeta_seat", "zeta_min")
@@ -21,7 +25,8 @@ METRIC_COLUMNS = {
     "transmissibility": ("peak_transmissibility", "peak_transmissibility_rad_s"),
     "iff": ("iff_stable", "iff_peak_reduction_db"),
     "ride": ("a_w_rms", "a8", "seat_disp_rms_m", "seat_rel_disp_rms_m",
-             "front_susp_defl_rms_m", "rear_susp_defl_rms_m", "actuator_force_rms_n"),
+             "front_susp_defl_rms_m", "rear_susp_defl_rms_m", "actuator_force_rms_n",
+             "max_susp_defl_rms_m", "a_w_x_rms", "a_w_y_rms", "a_v_rms"),
 }
 """The result columns each analysis adds."""
 

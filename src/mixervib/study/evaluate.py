@@ -1,10 +1,13 @@
 """One chunk of a study, evaluated with stacked arrays (no Python loop per case).
 
-For the cases of a chunk, grouped by load case: the symbolic assembly evaluated with
-parameter arrays (:func:`mixervib.linear.batch.stacked_matrices`), stacked symmetric
-eigenproblems for the undamped modes, one stacked eigen-decomposition of the 13-state
-IFF closed loop (the passive seat is g = 0, where the integrator state is not observed)
-for poles, damping and the residue-form frequency responses.
+For the cases of a chunk, grouped by load case: the symbolic assembly of the study's truck
+(the half-car or any vehicle file) evaluated with parameter arrays
+(:func:`mixervib.linear.batch.stacked_matrices`), stacked symmetric eigenproblems for the
+undamped modes, one stacked eigen-decomposition of the IFF closed loop on the seat leg
+(the passive seat is g = 0, where the integrator state is not observed) for poles,
+damping and the residue-form frequency responses. Which inputs and outputs the loop
+takes is the truck's :class:`~mixervib.study.layout.Layout`: every tyre, each at its own
+distance behind the foremost, and on a spatial vehicle two tracks.
 
 The integrator's pole at the origin is left out of stability: for g > 0 it is the
 uncontrollable drift of the pure integrator (:func:`mixervib.control.performance.stability`
@@ -18,51 +21,28 @@ import math
 
 import numpy as np
 
-from mixervib.comfort.ride import N_MIN
+from mixervib.comfort.ride import N_MIN, track_width
 from mixervib.comfort.weighting import WEIGHTINGS
 from mixervib.control.iff import iff_controller
 from mixervib.excitation.road import class_level, road_psd
+from mixervib.excitation.tracks import Coherence
 from mixervib.linear import kernels
 from mixervib.linear.batch import batched_modes, stacked_matrices, state_matrices
 from mixervib.linear.feedback import feedback_matrices
 from mixervib.linear.peaks import GOLDEN_STEPS, WINDOW_POINTS, window_peak
 from mixervib.linear.residues import Residues
-from mixervib.params.loading import load_case
-from mixervib.params.schema import SPEC_BY_NAME
+from mixervib.study.layout import ACTUATOR, LEG_FORCE, Layout, layout_of, parameter_bounds
 from mixervib.study.spec import CONTROL_PARAMETERS, METRIC_COLUMNS, Study
-from mixervib.vehicles.halfcar import HalfCar
 
-INPUTS = ("road_front", "road_rear", "seat_actuator")
-OUTPUTS = ("seat_disp", "seat_acc", "seat_rel_disp", "front_susp_defl", "rear_susp_defl",
-           "seat_leg_force")
 RIDE_POINTS = 3000  # the spectral ride route's grid
 
 
-def _load_case_params(study: Study, name: str):
-
-    base = study.base_params()
-    return base if name == "as-given" else load_case(base, name)
-
-
-@functools.lru_cache(maxsize=16)
-def _car(params):
-    """One half-car per parameter set, so that every chunk of a sweep reuses its
-    symbolic assembly (parameter sets are frozen, hence usable as keys)."""
-
-    return HalfCar(params)
-
-
-def _range_errors(values: dict[str, np.ndarray], n: int) -> list[str | None]:
+def _range_errors(spec, values: dict[str, np.ndarray], n: int) -> list[str | None]:
     """A reason per case where a sampled value is outside its parameter's range."""
 
     reasons: list[str | None] = [None] * n
     for name, v in values.items():
-        spec = SPEC_BY_NAME.get(name)
-        if spec is None:
-            lo, inclusive, hi, accepted = 0.0, True, math.inf, ">= 0 rad/s"
-        else:
-            lo, inclusive, hi, accepted = (spec.lower, spec.lower_inclusive, spec.upper,
-                                           spec.accepted())
+        lo, inclusive, hi, accepted = parameter_bounds(spec, name)
         bad = (v < lo) | ((v == lo) & (not inclusive)) | (v > hi) | ~np.isfinite(v)
         for k in np.flatnonzero(bad):
             if reasons[k] is None:
@@ -70,24 +50,27 @@ def _range_errors(values: dict[str, np.ndarray], n: int) -> list[str | None]:
     return reasons
 
 
-def _closed_loop(model, mats, gain):
+def _closed_loop(lay: Layout, model, mats, gain):
     """Residues of the stacked IFF closed loops (total leg force, pure integrator) for the
     road inputs, the last output the actuator force: the engine's one feedback loop
-    (:func:`~mixervib.linear.feedback.feedback_matrices`) on the stacked first-order form."""
+    (:func:`~mixervib.linear.feedback.feedback_matrices`) on the stacked first-order form.
+    A truck without a seat actuator: its passive responses."""
 
-    A, B, C, D = state_matrices(mats, [model.inputs.index(i) for i in INPUTS],
-                                np.array([model.outputs.index(o) for o in OUTPUTS]))
-    Acl, Bcl, Ccl, Dcl = feedback_matrices(A, B, C, D, INPUTS.index("seat_actuator"),
-                                           OUTPUTS.index("seat_leg_force"),
-                                           iff_controller(gain))
-    roads = [INPUTS.index("road_front"), INPUTS.index("road_rear")]
+    A, B, C, D = state_matrices(mats, [model.inputs.index(i) for i in lay.inputs],
+                                np.array([model.outputs.index(o) for o in lay.outputs]))
+    if not lay.actuated:
+        return Residues.of(A, B, C, D)
+    Acl, Bcl, Ccl, Dcl = feedback_matrices(A, B, C, D, lay.inputs.index(ACTUATOR),
+                                           lay.outputs.index(LEG_FORCE), iff_controller(gain))
+    roads = list(range(len(lay.tyres)))
     return Residues.of(Acl, Bcl[:, :, roads], Ccl, Dcl[:, :, roads])
 
 
 def _peak(res: Residues, row: int, lo, hi):
-    """max |T| over [lo, hi] per case for both tyres in phase: the engine's one peak
+    """max |T| over [lo, hi] per case for every tyre in phase: the engine's one peak
     search (:func:`mixervib.linear.peaks.window_peak`)."""
-    return window_peak(res, row, (1.0, 1.0), lo, hi, WINDOW_POINTS, GOLDEN_STEPS)
+    return window_peak(res, row, np.ones(res.right.shape[-1]), lo, hi, WINDOW_POINTS,
+                       GOLDEN_STEPS)
 
 
 def _damping(modal: Residues, m_diag: np.ndarray, seat: int):
@@ -112,65 +95,92 @@ def _damping(modal: Residues, m_diag: np.ndarray, seat: int):
 
 
 @functools.lru_cache(maxsize=8)
-def _ride_grid(speed_kmh: float, road_class: str):
-    """The spectral route's grid (Hz), the road's displacement PSD in time (m^2/Hz) and
-    Wk^2 on it, once per speed and road (read-only arrays, shared by every chunk)."""
+def _ride_grid(speed_kmh: float, road_class: str, track_m: float | None):
+    """The spectral route's grid (Hz), the road's displacement PSD in time (m^2/Hz), Wk^2
+    and Wd^2 on it and, for two tracks ``track_m`` apart, the weights of the in-phase and
+    the roll pass, (1 + gamma) / 2 and (1 - gamma) / 2 of the isotropic road (read-only
+    arrays, once per speed and road, shared by every chunk)."""
 
     v = speed_kmh / 3.6
     f = np.geomspace(max(N_MIN * v, 0.02), 200.0, RIDE_POINTS)
     gz = road_psd(f / v, class_level(road_class)) / v
-    w2 = WEIGHTINGS["Wk"].magnitude(f) ** 2
-    for a in (f, gz, w2):
+    w2 = {w: WEIGHTINGS[w].magnitude(f) ** 2 for w in ("Wk", "Wd")}
+    if track_m is None:
+        passes = (gz,)
+    else:
+        gam = np.clip(Coherence()(f / v, track_m), -1.0, 1.0)
+        passes = (gz * 0.5 * (1.0 + gam), gz * 0.5 * (1.0 - gam))
+    for a in (f, *w2.values(), *passes):
         a.setflags(write=False)
-    return f, gz, w2
+    return f, passes, w2
 
 
-RIDE_ROWS = [OUTPUTS.index(o) for o in ("seat_acc", "seat_disp", "seat_rel_disp",
-                                         "front_susp_defl", "rear_susp_defl")] + [len(OUTPUTS)]
-RMS_COLUMNS = ("seat_disp_rms_m", "seat_rel_disp_rms_m", "front_susp_defl_rms_m",
-               "rear_susp_defl_rms_m", "actuator_force_rms_n")  # RIDE_ROWS[1:]
+RMS_COLUMNS = ("seat_disp_rms_m", "seat_rel_disp_rms_m")  # ride rows 1 and 2
+HEALTH_K = {"x": 1.4, "y": 1.4}  # ISO 2631-1's horizontal factors (vertical 1)
 
 
-def _ride(study: Study, modal: Residues, wheelbase):
+def _ride(study: Study, lay: Layout, modal: Residues, behind_m, track_m):
     """Spectral ride metrics per case of ``modal``'s closed loops (the route of
     :func:`mixervib.comfort.ride.ride`, without engine and drum harmonics): the integrals
-    of |H|^2 times the road spectrum (and Wk^2 for the seat's acceleration) by the
-    trapezoid rule, by the spectra kernel (compiled, or its numpy twin)."""
-    f, gz, w2 = _ride_grid(study.speed_kmh, study.road_class)
-    delays = wheelbase / (study.speed_kmh / 3.6)  # the rear input's, s
-    sums = _ride_sums(modal, delays, f, gz, w2)
-    a_w = np.sqrt(sums[:, 0])
-    out = {"a_w_rms": a_w, "a8": a_w * math.sqrt(study.exposure_h / 8.0)}
+    of |H|^2 times the road spectrum (and Wk^2, Wd^2 for the seat's accelerations) by the
+    trapezoid rule, by the spectra kernel (compiled, or its numpy twin); two tracks as
+    the in-phase pass plus the roll pass (right tyres reversed). A(8) from the axis that
+    governs (the highest k a_w), as the single-case ride."""
+    f, passes, w2 = _ride_grid(study.speed_kmh, study.road_class,
+                               track_m if lay.spatial else None)
+    delays = behind_m / (study.speed_kmh / 3.6)  # (cases, tyres), s
+    signs = (np.ones(len(lay.tyres)), np.asarray(lay.signs))
+    weighting = [w2["Wk"], None, None] + [w2["Wd"]] * len(lay.axes)
+    sums = sum(_ride_sums(modal, lay.ride_rows, delays, sg, f, g, weighting)
+               for sg, g in zip(signs, passes, strict=False))
+    rms = np.sqrt(sums)
+    a_w = {"z": rms[:, 0]} | {a: rms[:, 3 + j] for j, a in enumerate(lay.axes)}
+    k_a_w = np.max([HEALTH_K.get(a, 1.0) * v for a, v in a_w.items()], axis=0)
+    out = {"a_w_rms": a_w["z"], "a8": k_a_w * math.sqrt(study.exposure_h / 8.0),
+           "a_v_rms": np.sqrt(sum((HEALTH_K.get(a, 1.0) * v) ** 2 for a, v in a_w.items()))}
+    for a in lay.axes:
+        out[f"a_w_{a}_rms"] = a_w[a]
     for j, col in enumerate(RMS_COLUMNS, start=1):
-        out[col] = np.sqrt(sums[:, j])
+        out[col] = rms[:, j]
+    n0 = 3 + len(lay.axes)
+    susp = {o: rms[:, n0 + k] for k, o in enumerate(lay.susp)}
+    out["front_susp_defl_rms_m"] = np.max([susp[o] for o in lay.front], axis=0)
+    out["rear_susp_defl_rms_m"] = np.max([susp[o] for o in lay.rear], axis=0)
+    out["max_susp_defl_rms_m"] = np.max(list(susp.values()), axis=0)
+    out["actuator_force_rms_n"] = rms[:, -1] if lay.actuated else np.zeros(a_w["z"].size)
     return out
 
 
-def _ride_sums(modal: Residues, delays, f, gz, w2):
-    """sum_k weight_k |H_p(j w_k)|^2 per case and ride row, by the spectra kernel; a case
-    whose sums may have lost more than the guard promises is redone by the guarded
-    residue form (the direct solve at the frequencies that need it)."""
+def _ride_sums(modal: Residues, rows, delays, signs, f, gz, weighting):
+    """sum_k weight_k |H_p(j w_k)|^2 per case and ride row, the tyres combined with
+    ``signs`` and ``delays`` (cases, tyres), the first rows weighted by ``weighting``
+    (squared magnitudes, None: unweighted), by the spectra kernel; a case whose sums may
+    have lost more than the guard promises is redone by the guarded residue form (the
+    direct solve at the frequencies that need it)."""
     tw = np.zeros(f.size)  # the trapezoid rule as weights
     tw[1:] += 0.5 * np.diff(f)
     tw[:-1] += 0.5 * np.diff(f)
-    weight = np.tile(gz * tw, (len(RIDE_ROWS), 1))
-    weight[0] *= w2
-    # one cos/sin row per distinct delay (usually one: the wheelbase rarely varies)
-    distinct, delay_of = np.unique(delays, return_inverse=True)
+    weight = np.tile(gz * tw, (len(rows), 1))
+    for j, w2 in enumerate(weighting):
+        if w2 is not None:
+            weight[j] *= w2
+    # one cos/sin row per distinct delay (few: tyres share axles, cases share geometry)
+    distinct, inverse = np.unique(delays, return_inverse=True)
+    delay_of = inverse.reshape(delays.shape).astype(np.int64)
     phase = (2 * np.pi * f)[None, :] * distinct[:, None]
     nv = modal.ev.shape[0]
-    sums = np.empty((nv, len(RIDE_ROWS)))
+    sums = np.empty((nv, len(rows)))
     lost = np.zeros(nv, dtype=bool)
     kernels.residue_spectra(
-        np.ascontiguousarray(modal.ev), np.ascontiguousarray(modal.left[:, RIDE_ROWS, :]),
-        np.ascontiguousarray(modal.right), np.ascontiguousarray(modal.D[:, RIDE_ROWS, :]),
-        delay_of.astype(np.int64).ravel(), np.cos(phase), np.sin(phase), 2 * np.pi * f,
-        weight, np.ascontiguousarray(modal.cond, dtype=float), sums, lost)
+        np.ascontiguousarray(modal.ev), np.ascontiguousarray(modal.left[:, rows, :]),
+        np.ascontiguousarray(modal.right * signs), np.ascontiguousarray(
+            modal.D[:, rows, :] * signs), np.ascontiguousarray(delay_of), np.cos(phase),
+        np.sin(phase), 2 * np.pi * f, weight, np.ascontiguousarray(modal.cond, dtype=float),
+        sums, lost)
     redo = np.flatnonzero(lost)
     if redo.size:
-        d = np.broadcast_to(np.asarray(delays, dtype=float), (nv,))[redo]
-        H = modal.subset(redo).response(2 * np.pi * f, rows=RIDE_ROWS, weights=[1.0, 1.0],
-                                        delays=np.stack([np.zeros_like(d), d], axis=1))
+        H = modal.subset(redo).response(2 * np.pi * f, rows=rows, weights=signs,
+                                        delays=delays[redo])
         sums[redo] = np.sum(weight[None] * np.abs(H[:, :, 0, :]) ** 2, axis=2)
     return sums
 
@@ -199,40 +209,8 @@ def evaluate_cases(study: Study, cases) -> dict[str, list]:
 
     for lc in study.load_cases:
         sel = np.flatnonzero(table["load_case"] == lc)
-        if not sel.size:
-            continue
-        params = _load_case_params(study, lc)
-        base = params.to_dict(resolved=True)
-        values: dict[str, np.ndarray] = {}
-        gain = np.zeros(sel.size)
-        for g in study.grids:
-            if g.name in CONTROL_PARAMETERS:
-                gain = table[g.name][sel].astype(float)
-            else:
-                values[g.name] = table[g.name][sel].astype(float)
-        for d in study.distributions:
-            x = d.sample(table[f"u_{d.name}"][sel], base.get(d.name))
-            cols[d.name][sel] = x
-            if d.name in CONTROL_PARAMETERS:
-                gain = x
-            else:
-                values[d.name] = x
-        reasons = _range_errors({**values, **({"iff_gain": gain})}, sel.size)
-        ok = np.array([r is None for r in reasons])
-        for k, r in zip(sel, reasons, strict=True):
-            if r is not None:
-                status[k], errors[k] = "invalid", r
-        idx = sel[ok]
-        if not idx.size:
-            continue
-        # stacked_matrices takes the number of variants from its arrays: with only the
-        # controller varied, the seat mass (unchanged) stands in as that array
-        vals = {k: v[ok] for k, v in values.items()} or {"m_P": np.full(idx.size,
-                                                                         base["m_P"])}
-        g_ok = gain[ok]
-        car = _car(params)
-        mats = stacked_matrices(car, vals)
-        _evaluate_group(study, car, mats, g_ok, vals, base, idx, cols, status, errors)
+        if sel.size:
+            _evaluate_load_case(study, lc, table, sel, cols, status, errors)
 
     cols["status"] = status
     cols["error"] = errors
@@ -253,18 +231,56 @@ def evaluate_cases(study: Study, cases) -> dict[str, list]:
     return out
 
 
-def _evaluate_group(study, car, mats, gain, vals, base, idx, cols, status, errors):
+def _evaluate_load_case(study, lc, table, sel, cols, status, errors):
+    """The cases ``sel`` of load case ``lc``: their sampled values, range checks, and the
+    stacked analysis of the valid ones."""
+    car = study.model(lc)
+    spec = getattr(car, "spec", None)  # a vehicle file's description (None: half-car)
+    base = car.params.to_dict(resolved=True) if spec is None else car.parameters()
+    values: dict[str, np.ndarray] = {}
+    gain = np.zeros(sel.size)
+    for g in study.grids:
+        if g.name in CONTROL_PARAMETERS:
+            gain = table[g.name][sel].astype(float)
+        else:
+            values[g.name] = table[g.name][sel].astype(float)
+    for d in study.distributions:
+        x = d.sample(table[f"u_{d.name}"][sel], base.get(d.name))
+        cols[d.name][sel] = x
+        if d.name in CONTROL_PARAMETERS:
+            gain = x
+        else:
+            values[d.name] = x
+    reasons = _range_errors(spec, {**values, **({"iff_gain": gain})}, sel.size)
+    ok = np.array([r is None for r in reasons])
+    for k, r in zip(sel, reasons, strict=True):
+        if r is not None:
+            status[k], errors[k] = "invalid", r
+    idx = sel[ok]
+    if not idx.size:
+        return
+    # stacked_matrices takes the number of variants from its arrays: with only the
+    # controller varied, the seat mass (unchanged) stands in as that array
+    seat_mass = "m_P" if spec is None else "seat.mass"
+    vals = {k: v[ok] for k, v in values.items()} or {seat_mass: np.full(idx.size,
+                                                                         base[seat_mass])}
+    mats = stacked_matrices(car, vals)
+    _evaluate_group(study, car, mats, gain[ok], vals, idx, cols, status, errors)
+
+
+def _evaluate_group(study, car, mats, gain, vals, idx, cols, status, errors):
 
     metrics = study.metrics
     with np.errstate(all="ignore"):
         omega = batched_modes(mats["M"], mats["K"])
     if "modes" in metrics:
-        for j in range(6):
+        for j in range(min(6, omega.shape[1])):
             cols[f"omega_{j + 1}_rad_s"][idx] = omega[:, j]
     need_loop = any(m in metrics for m in ("modes", "transmissibility", "iff", "ride"))
     if not need_loop:
         return
-    modal = _closed_loop(car.model, mats, gain)
+    lay = layout_of(car)
+    modal = _closed_loop(lay, car.model, mats, gain)
     m_diag = np.einsum("vii->vi", mats["M"])
     zeta_seat, zeta_min, stable, max_re = _damping(modal, m_diag, car.dofs.index("seat"))
     finite = np.all(np.isfinite(modal.ev), axis=1) & np.all(np.isfinite(omega), axis=1)
@@ -280,13 +296,18 @@ def _evaluate_group(study, car, mats, gain, vals, base, idx, cols, status, error
             status[k], errors[k] = "unstable", (f"closed loop unstable: a pole with real "
                                                 f"part {re:.3g} 1/s")
     go = finite & stable
-    if not go.any():
-        return
+    if go.any():
+        _frequency_metrics(study, car, lay, mats, modal, omega, vals, idx, go, cols)
+
+
+def _frequency_metrics(study, car, lay, mats, modal, omega, vals, idx, go, cols):
+    """Peak transmissibility, the IFF's reduction of it and the spectral ride of the
+    stable cases ``go``."""
+    metrics = study.metrics
     gi = idx[go]
-    sub = {k: v[go] for k, v in mats.items()}
     w1 = omega[go, 0]
     lo, hi = 0.5 * w1, 2.0 * w1
-    row = OUTPUTS.index("seat_disp")
+    row = lay.outputs.index("seat_disp")
     if "transmissibility" in metrics or "iff" in metrics:
         active = modal.subset(go)
         peak_a, where_a = _peak(active, row, lo, hi)
@@ -294,11 +315,12 @@ def _evaluate_group(study, car, mats, gain, vals, base, idx, cols, status, error
             cols["peak_transmissibility"][gi] = peak_a
             cols["peak_transmissibility_rad_s"][gi] = where_a
         if "iff" in metrics:
-            passive = _closed_loop(car.model, sub, np.zeros(gi.size))
+            sub = {k: v[go] for k, v in mats.items()}
+            passive = _closed_loop(lay, car.model, sub, np.zeros(gi.size))
             peak_p, _ = _peak(passive, row, lo, hi)
             cols["iff_peak_reduction_db"][gi] = 20 * np.log10(peak_p / peak_a)
     if "ride" in metrics:
-        wheelbase = (vals.get("L_F", np.full(len(idx), base["L_F"]))
-                     + vals.get("L_R", np.full(len(idx), base["L_R"])))[go]
-        for c, v in _ride(study, modal.subset(go), wheelbase).items():
+        behind = car.tyre_behind_m(vals, idx.size)[go]
+        track = track_width(car) if lay.spatial else None
+        for c, v in _ride(study, lay, modal.subset(go), behind, track).items():
             cols[c][gi] = v

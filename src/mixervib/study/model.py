@@ -7,14 +7,18 @@ import functools
 import hashlib
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from mixervib.errors import MixervibError
 from mixervib.params.io import load_params
+from mixervib.params.loading import load_case
 from mixervib.study.catalogue import METRIC_COLUMNS
+from mixervib.vehicles.catalogue import vehicle_spec
+from mixervib.vehicles.halfcar import HalfCar
+from mixervib.vehicles.vehicle import Vehicle
 
 
 @functools.lru_cache(maxsize=8)
@@ -23,6 +27,34 @@ def _base_params(preset, params_path, stamp):
     chunk of a sweep starts from it."""
 
     return load_params(preset=preset, path=params_path)
+
+
+@functools.lru_cache(maxsize=8)
+def _vehicle_spec(source, stamp):
+    """The study's vehicle description, read once per process (and file version)."""
+    return vehicle_spec(source)
+
+
+@functools.lru_cache(maxsize=16)
+def _model(preset, params_path, vehicle, stamp, case):
+    """One model per truck and load case, so that every chunk of a study reuses its
+    symbolic assembly."""
+    if vehicle is not None:
+        return Vehicle(_vehicle_spec(vehicle, stamp),
+                       load_case=None if case == "as-given" else case)
+    base = _base_params(preset, params_path, stamp)
+    return HalfCar(base if case == "as-given" else load_case(base, case))
+
+
+def _stamp(path):
+    """A file's modification time (None for a shipped name): an edited file is read
+    again."""
+    if path is None:
+        return None
+    try:
+        return Path(path).stat().st_mtime_ns
+    except OSError:
+        return None  # the reader reports the missing file
 
 
 class StudyError(MixervibError, ValueError):
@@ -101,6 +133,7 @@ class Study:
     exposure_h: float
     constraints: tuple[Constraint, ...]
     optimise: dict = field(default_factory=dict)
+    vehicle: str | None = None  # a shipped vehicle's name or a vehicle file's path
 
     @property
     def n_design(self) -> int:
@@ -127,13 +160,20 @@ class Study:
         return tuple(cols) + (("feasible",) if self.constraints else ())
 
     def base_params(self):
-        stamp = None
-        if self.params_path is not None:  # an edited file is read again
-            try:
-                stamp = Path(self.params_path).stat().st_mtime_ns
-            except OSError:
-                stamp = None  # load_params reports the missing file
-        return _base_params(self.preset, self.params_path, stamp)
+        """The half-car study's parameter set (as given, before any load case)."""
+        return _base_params(self.preset, self.params_path, _stamp(self.params_path))
+
+    def model(self, case: str = "as-given"):
+        """The truck of the study at load case ``case``: a HalfCar, or the Vehicle of the
+        study's vehicle file."""
+        path = self.vehicle if self.vehicle and self.vehicle.endswith(".toml") \
+            else self.params_path
+        return _model(self.preset, self.params_path, self.vehicle, _stamp(path), case)
+
+    @property
+    def truck(self) -> str:
+        """What the study runs on, as printed: the vehicle, the preset or the file."""
+        return self.vehicle or self.preset or str(self.params_path)
 
     def digest(self) -> str:
         """A hash of everything that decides the results (not of the file's layout)."""
@@ -146,9 +186,10 @@ class Study:
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
     def to_dict(self) -> dict:
-        from dataclasses import asdict
-
-        return asdict(self)
+        d = asdict(self)
+        if d["vehicle"] is None:  # the half-car studies keep their digests
+            d.pop("vehicle")
+        return d
 
     @classmethod
     def from_dict(cls, d: dict) -> Study:

@@ -22,7 +22,11 @@ from mixervib.study.catalogue import (
     ROAD_CLASSES,
     SAMPLING,
 )
+from mixervib.study.layout import layout_of, parameter_bounds
 from mixervib.study.model import Constraint, Distribution, Grid, Study, StudyError
+from mixervib.vehicles.catalogue import SHIPPED, vehicle_spec
+from mixervib.vehicles.halfcar import HalfCar
+from mixervib.vehicles.vehicle import Vehicle
 
 
 def _number(where: str, v, positive: bool = False) -> float:
@@ -33,25 +37,15 @@ def _number(where: str, v, positive: bool = False) -> float:
     return float(v)
 
 
-def _lower_bound(name: str) -> float:
-    """The smallest value a parameter may take (0 for the positive quantities)."""
-    if name in CONTROL_PARAMETERS:
-        return 0.0
-    return SPEC_BY_NAME[name].lower
-
-
-def _check_range(name: str, values, where: str):
-    spec = SPEC_BY_NAME.get(name)
-    lo = _lower_bound(name)
-    inclusive = True if spec is None else spec.lower_inclusive
+def _check_range(spec, name: str, values, where: str):
+    lo, inclusive, hi, accepted = parameter_bounds(spec, name)
     for v in values:
-        if v < lo or (v == lo and not inclusive) or (spec is not None and v > spec.upper):
-            accepted = (spec.accepted() if spec is not None else ">= 0 rad/s")
+        if v < lo or (v == lo and not inclusive) or v > hi:
             raise StudyError(f"{where}: value {v:g} of {name} is outside its range; "
                              f"accepted: {accepted}")
 
 
-def _grid(name: str, entry: dict) -> Grid:
+def _grid(spec, name: str, entry: dict) -> Grid:
     where = f"parameters.{name}"
     if "values" in entry:
         vals = entry["values"]
@@ -77,11 +71,11 @@ def _grid(name: str, entry: dict) -> Grid:
             raise StudyError(f"{where}.grid = {g!r}; accepted for log spacing: both > 0")
         values = tuple(float(v) for v in (np.geomspace(a, b, num) if spacing == "log"
                                            else np.linspace(a, b, num)))
-    _check_range(name, values, where)
+    _check_range(spec, name, values, where)
     return Grid(name, values)
 
 
-def _distribution(name: str, entry: dict) -> Distribution:
+def _distribution(spec, name: str, entry: dict) -> Distribution:
     where = f"parameters.{name}"
     kind = entry["distribution"]
     if kind not in DISTRIBUTIONS:
@@ -95,7 +89,7 @@ def _distribution(name: str, entry: dict) -> Distribution:
         if name in CONTROL_PARAMETERS:
             raise StudyError(f"{where}: relative scatter needs a truck parameter")
         return Distribution(name, kind, relative=r)
-    lo_bound = _lower_bound(name)
+    lo_bound = parameter_bounds(spec, name)[0]
     low = entry.get("low")
     high = entry.get("high")
     low = -math.inf if low is None else _number(f"{where}.low", low)
@@ -145,49 +139,92 @@ def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None
         raise StudyError(f"{source} is not valid TOML: {exc}") from None
     _unknown(doc, ("study", "sampling", "parameters", "analyses", "ride", "constraints",
                    "optimise"), source)
-    preset, params_path, load_cases, chunk, seed = _study_table(_table(doc, "study"), base_dir)
+    truck, load_cases, chunk, seed = _study_table(_table(doc, "study"), base_dir)
+    spec = truck["spec"]
     method, n = _sampling_table(_table(doc, "sampling"))
-    known = tuple(SPEC_BY_NAME) + tuple(CONTROL_PARAMETERS)
-    grids, dists = _parameters_table(_table(doc, "parameters"), known)
+    known = tuple(SPEC_BY_NAME if spec is None else spec.values) + tuple(CONTROL_PARAMETERS)
+    grids, dists = _parameters_table(spec, _flat(_table(doc, "parameters"), _is_entry),
+                                     known)
     metrics = _analyses_table(_table(doc, "analyses"))
     road, speed, exposure = _ride_table(_table(doc, "ride"))
     columns = {c for m in metrics for c in METRIC_COLUMNS[m]}
     cons = _constraints(doc.get("constraints", []), columns)
     opt = _table(doc, "optimise")
     if opt:
-        opt = _check_optimise(opt, columns, known)
-    if "ride" in metrics or "iff" in metrics or "transmissibility" in metrics:
-        _check_truck(preset, params_path, "ride" in metrics)
-    return Study(source, preset, params_path, load_cases, tuple(grids), tuple(dists), method,
-                 n, seed, chunk, tuple(metrics), road, speed, exposure, tuple(cons), opt)
+        opt = _check_optimise(spec, opt, columns, known)
+    varied = {g.name for g in grids} | {d.name for d in dists} | set(opt.get("variables", {}))
+    _check_truck(truck, metrics, varied)
+    return Study(source, truck["preset"], truck["params"], load_cases, tuple(grids),
+                 tuple(dists), method, n, seed, chunk, tuple(metrics), road, speed, exposure,
+                 tuple(cons), opt, truck["vehicle"])
+
+
+def _is_entry(v) -> bool:
+    return isinstance(v, dict) and any(k in v for k in ("grid", "values", "distribution"))
+
+
+def _flat(table: dict, leaf, prefix: str = "") -> dict:
+    """A table whose keys may be dotted TOML paths (``rear_bogie.axle1.spring.k = {...}``
+    nests tables) as one level of dotted names; ``leaf`` tells an entry from a group."""
+    out = {}
+    for k, v in table.items():
+        name = f"{prefix}{k}"
+        if isinstance(v, dict) and not leaf(v) and v:
+            out.update(_flat(v, leaf, f"{name}."))
+        else:
+            out[name] = v
+    return out
 
 
 def _study_table(st: dict, base_dir):
-    _unknown(st, ("name", "preset", "params", "load_cases", "chunk_size", "seed"), "[study]")
-
-    preset = st.get("preset")
-    params_path = st.get("params")
-    if params_path is not None:
-        params_path = str((base_dir or Path(".")) / params_path)
-    if preset is None and params_path is None:
-        preset = "typical"
-    if preset is not None and preset not in preset_names():
-        raise StudyError(f"[study] preset = {preset!r}{suggest(preset, preset_names())}; "
-                         f"accepted: {', '.join(preset_names())}")
+    _unknown(st, ("name", "preset", "params", "vehicle", "load_cases", "chunk_size", "seed"),
+             "[study]")
+    truck = _truck(st, base_dir)
     loads = st.get("load_cases", [])
     if not isinstance(loads, list) or not all(isinstance(x, str) for x in loads):
         raise StudyError(f"[study] load_cases = {loads!r}; accepted: a list of names")
+    cases = LOAD_CASES if truck["spec"] is None else Vehicle.load_case_names(truck["spec"])
     for x in loads:
-        if x not in LOAD_CASES:
-            raise StudyError(f"[study] load case {x!r}{suggest(x, LOAD_CASES)} is unknown; "
-                             f"accepted: {', '.join(LOAD_CASES)}")
+        if x not in cases:
+            raise StudyError(f"[study] load case {x!r}{suggest(x, cases)} is unknown; "
+                             f"accepted: {', '.join(cases) or 'none (no payload)'}")
     chunk = st.get("chunk_size", 256)
     if isinstance(chunk, bool) or not isinstance(chunk, int) or not 1 <= chunk <= 100_000:
         raise StudyError(f"[study] chunk_size = {chunk!r}; accepted: 1 to 100000 cases")
     seed = st.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise StudyError(f"[study] seed = {seed!r}; accepted: a whole number >= 0")
-    return preset, params_path, tuple(loads) or ("as-given",), chunk, seed
+    return truck, tuple(loads) or ("as-given",), chunk, seed
+
+
+def _truck(st: dict, base_dir) -> dict:
+    """The study's truck: a preset, a parameter file or a vehicle (name or file), one of
+    them; ``spec``: the vehicle's description (None for the half-car)."""
+    preset, params_path, vehicle = st.get("preset"), st.get("params"), st.get("vehicle")
+    given = [k for k, v in (("preset", preset), ("params", params_path),
+                            ("vehicle", vehicle)) if v is not None]
+    if len(given) > 1:
+        raise StudyError(f"[study] gives {' and '.join(given)}; accepted: one truck (preset, "
+                         "params or vehicle)")
+    for key, v in (("preset", preset), ("params", params_path), ("vehicle", vehicle)):
+        if v is not None and (not isinstance(v, str) or not v):
+            raise StudyError(f"[study] {key} = {v!r}; accepted: a non-empty name or path")
+    spec = None
+    if vehicle is not None:
+        if vehicle not in SHIPPED and vehicle.lower().endswith(".toml"):
+            vehicle = str((base_dir or Path(".")) / vehicle)
+        try:
+            spec = vehicle_spec(vehicle)
+        except MixervibError as exc:
+            raise StudyError(f"[study] vehicle: {exc}") from None
+    if params_path is not None:
+        params_path = str((base_dir or Path(".")) / params_path)
+    if not given:
+        preset = "typical"
+    if preset is not None and preset not in preset_names():
+        raise StudyError(f"[study] preset = {preset!r}{suggest(preset, preset_names())}; "
+                         f"accepted: {', '.join(preset_names())}")
+    return {"preset": preset, "params": params_path, "vehicle": vehicle, "spec": spec}
 
 
 def _sampling_table(samp: dict):
@@ -201,15 +238,16 @@ def _sampling_table(samp: dict):
     return method, n
 
 
-def _parameters_table(params: dict, known):
+def _parameters_table(spec, params: dict, known):
     if not params:
         raise StudyError("[parameters] is empty; accepted: at least one parameter to vary")
     grids, dists = [], []
+    which = ("the truck's parameters (mixervib params)" if spec is None else
+             f"the dotted names of {spec.name} (mixervib params --vehicle)")
     for name, entry in params.items():
         if name not in known:
             raise StudyError(f"parameters.{name}: unknown parameter{suggest(name, known)}; "
-                             "accepted: the truck's parameters (mixervib params) or "
-                             f"{', '.join(CONTROL_PARAMETERS)}")
+                             f"accepted: {which} or {', '.join(CONTROL_PARAMETERS)}")
         if not isinstance(entry, dict):
             raise StudyError(f"parameters.{name} must be a table such as "
                              "{ grid = [a, b], num = 5 }")
@@ -222,9 +260,9 @@ def _parameters_table(params: dict, known):
                                     "sigma", "low", "high")}[kinds[0]]
         _unknown(entry, allowed, f"parameters.{name}")
         if kinds[0] == "distribution":
-            dists.append(_distribution(name, entry))
+            dists.append(_distribution(spec, name, entry))
         else:
-            grids.append(_grid(name, entry))
+            grids.append(_grid(spec, name, entry))
     return grids, dists
 
 
@@ -273,19 +311,30 @@ def _constraints(raw, columns) -> list:
     return cons
 
 
-def _check_truck(preset, params_path, ride: bool) -> None:
-    """The truck loads, and the batched engine can analyse it (no tyre damping)."""
+def _check_truck(truck: dict, metrics, varied) -> None:
+    """The truck loads, and the batched loop can analyse what the study asks of it."""
 
     try:
-        base = load_params(preset=preset, path=params_path)
+        model = (Vehicle(truck["spec"]) if truck["spec"] is not None else
+                 HalfCar(load_params(preset=truck["preset"], path=truck["params"])))
     except MixervibError as exc:
         raise StudyError(f"[study]: {exc}") from None
-    if (base.c_WF or base.c_WR) and ride:
-        raise StudyError("[study]: the batched engine has no tyre damping (c_WF, c_WR); "
-                         "accepted: a truck with c_WF = c_WR = 0")
+    lay = layout_of(model)
+    if not lay.actuated and ("iff" in metrics or "iff_gain" in varied):
+        raise StudyError(f"[study]: {truck['vehicle']} has no seat actuator (seat_actuator "
+                         "and seat_leg_force); accepted: a seat suspension with actuator = "
+                         "true for iff and iff_gain")
+    if "ride" in metrics and lay.spatial:
+        info = truck["spec"].info if truck["spec"] is not None else {}
+        tracks = sorted(n for n in varied if n in info
+                        and info[n].quantity in ("track", "lateral"))
+        if tracks:
+            raise StudyError(f"[study]: a ride study of a spatial vehicle varies {tracks[0]};"
+                             " accepted: track widths and lateral positions fixed (the two "
+                             "tracks' coherence is the vehicle's)")
 
 
-def _check_optimise(opt: dict, columns, known) -> dict:
+def _check_optimise(spec, opt: dict, columns, known) -> dict:
     _unknown(opt, ("objective", "statistic", "quantile", "variables", "maxiter"),
              "[optimise]")
     obj = opt.get("objective")
@@ -299,6 +348,8 @@ def _check_optimise(opt: dict, columns, known) -> dict:
     if not 0 < q < 1:
         raise StudyError(f"[optimise] quantile = {q:g}; accepted: 0 < q < 1")
     variables = opt.get("variables", {})
+    if isinstance(variables, dict):
+        variables = _flat(variables, lambda v: not isinstance(v, dict))
     if not isinstance(variables, dict) or not variables:
         raise StudyError("[optimise] variables is empty; accepted: { name = [low, high] }")
     out = {}
@@ -312,7 +363,7 @@ def _check_optimise(opt: dict, columns, known) -> dict:
         if not lo < hi:
             raise StudyError(f"[optimise] variables.{name} = {b!r} is an empty range; "
                              "accepted: low < high")
-        _check_range(name, (lo, hi), f"[optimise] variables.{name}")
+        _check_range(spec, name, (lo, hi), f"[optimise] variables.{name}")
         out[name] = [lo, hi]
     maxiter = opt.get("maxiter", 60)
     if isinstance(maxiter, bool) or not isinstance(maxiter, int) or maxiter < 1:

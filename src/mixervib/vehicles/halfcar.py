@@ -78,6 +78,14 @@ class HalfCar(VehicleModel):
     def tyre_parts(self) -> dict[str, str]:
         return {"road_front": "front_axle", "road_rear": "rear_axle"}
 
+    def tyre_behind_m(self, values: dict, n: int) -> np.ndarray:
+        """(n, 2) distances of the tyres behind the foremost, m, for ``n`` variants with
+        ``values`` changed (the wheelbase L_F + L_R)."""
+        p = self.params
+        lf, lr = (np.broadcast_to(np.asarray(values.get(k, getattr(p, k)), dtype=float),
+                                  (n,)) for k in ("L_F", "L_R"))
+        return np.stack([np.zeros(n), lf + lr], axis=1)
+
     def hangs(self, spring) -> bool:
         return spring.name.endswith("suspension")
 

@@ -111,6 +111,16 @@ class Vehicle(VehicleModel):
         return [Tyre(k.input, float(x), front - float(x), k.side, float(y))
                 for k, (x, y) in pos]
 
+    def tyre_behind_m(self, values: dict, n: int) -> np.ndarray:
+        """(n, tyres) distances of the tyres behind the foremost, m (in the order of
+        :meth:`tyres`), for ``n`` variants with ``values`` (dotted names) changed."""
+        vals = {**self.spec.values, **{k: np.asarray(v, dtype=float)
+                                       for k, v in values.items()}}
+        x = np.stack([np.broadcast_to(np.asarray(resolve.item_position(self.spec, k, vals)[0],
+                                                 dtype=float), (n,))
+                      for k in self.spec.links if k.type == "tyre"], axis=1)
+        return x.max(axis=1, keepdims=True) - x
+
     def tyre_parts(self) -> dict[str, str]:
         return {k.input: k.part for k in self.spec.links if k.type == "tyre"}
 

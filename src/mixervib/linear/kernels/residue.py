@@ -3,9 +3,10 @@ weighted spectra.
 
 ``window_peak`` finds max |H(j w)| over a log grid and refines it by golden section, for
 each case (the study's peak transmissibility, and the single-case peak search with one
-case). ``residue_spectra`` integrates weighted |H(j w)|^2 over a grid, the second input
-delayed per case (the study's spectral ride metrics). Each compiled kernel (numba) has a
-numpy twin with the same arguments that gives the same numbers (1e-12, tested).
+case). ``residue_spectra`` integrates weighted |H(j w)|^2 over a grid, each input
+delayed per case (the study's spectral ride metrics: every tyre at its own distance).
+Each compiled kernel (numba) has a numpy twin with the same arguments that gives the
+same numbers (1e-12, tested).
 """
 
 from __future__ import annotations
@@ -139,55 +140,81 @@ def window_peak_numpy(lam, res, d, lo, unit_grid, golden_steps, peak, where):
 SPECTRA_BLOCK = 64  # frequencies per vector loop of the spectra kernel
 
 
+def _mode_block(lam_i, right_i, er, ei, omega, k0, kb, cr, ci):  # pragma: no cover
+    """c_k = u_k / (j omega_k - lam_i), u_k = sum_j right_i[j] e_jk, for one block of
+    frequencies, in real arithmetic."""
+    dr = -lam_i.real
+    for k in range(kb):
+        ur = 0.0
+        ui = 0.0
+        for j in range(right_i.shape[0]):
+            rr = right_i[j].real
+            ri = right_i[j].imag
+            ur += rr * er[j, k] - ri * ei[j, k]
+            ui += rr * ei[j, k] + ri * er[j, k]
+        di = omega[k0 + k] - lam_i.imag
+        q = 1.0 / (dr * dr + di * di)
+        cr[k] = dr * q * ur + di * q * ui
+        ci[k] = dr * q * ui - di * q * ur
+
+
+_mode_block_c = (njit(cache=True, nogil=True, error_model="numpy", inline="always")(_mode_block)
+                 if njit is not None else None)
+
+
 def _residue_spectra(lam, left, right, D, delay_of, cos_d, sin_d, omega, weight, cond,
                      out, lost):  # pragma: no cover - compiled
     """out[v, p] = sum_k weight[p, k] |H_p(j omega_k)|^2 for each case v, where
-    H_p = sum_i left[v, p, i] (right[v, i, 0] + right[v, i, 1] e_k) / (j omega_k - lam[v, i])
-    + D[v, p, 0] + D[v, p, 1] e_k and e_k = cos_d[t, k] - j sin_d[t, k], t = delay_of[v]
-    (the delay of the second input; cases share a row when they share the delay).
-    ``weight`` carries the quadrature weights. ``lost[v]``: the sums' rounding bound,
-    eps cond sum_k weight 2 |H| sum_i |terms_i|, exceeds GUARD of a result (the caller
-    redoes that case with the guarded residue form)."""
+    H_p = sum_i left[v, p, i] u_ik / (j omega_k - lam[v, i]) + sum_j D[v, p, j] e_jk,
+    u_ik = sum_j right[v, i, j] e_jk and e_jk = cos_d[t, k] - j sin_d[t, k] with
+    t = delay_of[v, j] (input j's delay; cases and inputs share a row when they share
+    the delay, the undelayed inputs the row of delay 0). ``weight`` carries the
+    quadrature weights. ``lost[v]``: the sums' rounding bound, eps cond sum_k weight 2 |H|
+    sum_i |terms_i|, exceeds GUARD of a result (the caller redoes that case with the
+    guarded residue form)."""
     nv, m = lam.shape
     n_rows = left.shape[1]
+    n_in = right.shape[2]
     nf = omega.shape[0]
     B = SPECTRA_BLOCK
     hr = np.empty((n_rows, B))
     hi = np.empty((n_rows, B))
     ts = np.empty((n_rows, B))
+    er = np.empty((n_in, B))
+    ei = np.empty((n_in, B))
     err = np.empty(n_rows)
     cr = np.empty(B)
     ci = np.empty(B)
     for v in range(nv):
-        t = delay_of[v]
         for p in range(n_rows):
             out[v, p] = 0.0
             err[p] = 0.0
         for k0 in range(0, nf, B):
             kb = min(B, nf - k0)
+            for j in range(n_in):
+                t = delay_of[v, j]
+                for k in range(kb):
+                    er[j, k] = cos_d[t, k0 + k]
+                    ei[j, k] = -sin_d[t, k0 + k]
             for p in range(n_rows):
                 for k in range(kb):
-                    hr[p, k] = D[v, p, 0] + D[v, p, 1] * cos_d[t, k0 + k]
-                    hi[p, k] = -D[v, p, 1] * sin_d[t, k0 + k]
+                    hr[p, k] = 0.0
+                    hi[p, k] = 0.0
                     ts[p, k] = 0.0
+                for j in range(n_in):
+                    dj = D[v, p, j]
+                    if dj != 0.0:
+                        for k in range(kb):
+                            hr[p, k] += dj * er[j, k]
+                            hi[p, k] += dj * ei[j, k]
             for i in range(m):
-                r0r = right[v, i, 0].real
-                r0i = right[v, i, 0].imag
-                r1r = right[v, i, 1].real
-                r1i = right[v, i, 1].imag
-                if r0r == 0.0 and r0i == 0.0 and r1r == 0.0 and r1i == 0.0:
+                reached = False
+                for j in range(n_in):
+                    if right[v, i, j].real != 0.0 or right[v, i, j].imag != 0.0:
+                        reached = True
+                if not reached:
                     continue  # a mode the inputs do not reach (the idle integrator)
-                for k in range(kb):
-                    er = cos_d[t, k0 + k]
-                    ei = -sin_d[t, k0 + k]
-                    # u = right_0 + right_1 e, g = 1 / (j w - lam), c = g u
-                    ur = r0r + r1r * er - r1i * ei
-                    ui = r0i + r1r * ei + r1i * er
-                    dr = -lam[v, i].real
-                    di = omega[k0 + k] - lam[v, i].imag
-                    q = 1.0 / (dr * dr + di * di)
-                    cr[k] = dr * q * ur + di * q * ui
-                    ci[k] = dr * q * ui - di * q * ur
+                _mode_block_c(lam[v, i], right[v, i], er, ei, omega, k0, kb, cr, ci)
                 for p in range(n_rows):
                     pr = left[v, p, i].real
                     pim = left[v, p, i].imag
@@ -222,12 +249,12 @@ def residue_spectra_numpy(lam, left, right, D, delay_of, cos_d, sin_d, omega, we
     """:func:`_residue_spectra` with stacked arrays, 32 cases at a time."""
     for v0 in range(0, lam.shape[0], 32):
         sl = slice(v0, v0 + 32)
-        e = cos_d[delay_of[sl]] - 1j * sin_d[delay_of[sl]]  # (nb, nf)
-        u = right[sl, :, 0][:, :, None] + right[sl, :, 1][:, :, None] * e[:, None, :]
+        t = delay_of[sl]  # (nb, n_in)
+        e = cos_d[t] - 1j * sin_d[t]  # (nb, n_in, nf)
+        u = np.einsum("bij,bjf->bif", right[sl], e)
         g = 1.0 / (1j * omega[None, None, :] - lam[sl][:, :, None])  # (nb, m, nf)
         c = g * u
-        H = np.einsum("bpi,bif->bpf", left[sl], c) + D[sl, :, 0][:, :, None] \
-            + D[sl, :, 1][:, :, None] * e[:, None, :]
+        H = np.einsum("bpi,bif->bpf", left[sl], c) + np.einsum("bpj,bjf->bpf", D[sl], e)
         ts = np.einsum("bpi,bif->bpf", np.abs(left[sl]), np.abs(c))
         h2 = H.real ** 2 + H.imag ** 2
         out[sl] = np.sum(weight[None] * h2, axis=2)

@@ -155,3 +155,64 @@ def test_report_in_a_real_browser(report, tmp_path):
     assert img.size == (1280, 4000)
     lo, hi = img.getextrema()
     assert hi - lo > 200  # text and figures, not a blank page
+
+
+@pytest.fixture(scope="module")
+def vehicle_report(tmp_path_factory):
+    from mixervib.report.vehicle_report import write_vehicle_report
+    from mixervib.vehicles import load_vehicle
+
+    out = tmp_path_factory.mktemp("vehicle-report")
+    steps = []
+    path = write_vehicle_report(load_vehicle("mixer-6x4"), out, n_robust=20,
+                                progress=steps.append)
+    c = Collect()
+    c.feed(path.read_text("utf-8"))
+    return path, c, steps
+
+
+def test_a_vehicle_report_has_the_sections_that_apply(vehicle_report):
+    """mixer-6x4: the vehicle's sections, each leg's IFF, no paper reproduction, every
+    figure embedded, no NaN; its numbers are the library's."""
+    from mixervib.control.iff import IFFController
+    from mixervib.control.performance import iff_performance
+    from mixervib.display import fmt
+    from mixervib.vehicles import load_vehicle
+
+    path, c, steps = vehicle_report
+    assert {"vehicle", "static", "modes", "frf", "iff", "lqr", "robust", "ride"} <= c.ids
+    assert "repro" not in c.ids and steps[-1].endswith("writing")
+    assert all(img["src"].startswith("data:image/png;base64,") for img in c.images)
+    assert len(c.images) == 6 + 2 * 2  # static, modes, FRF, LQR, robustness, ride; IFF and
+    # its root locus on each of the two legs
+    text = " ".join(c.text)
+    assert not re.search(r"\bnan\b|\binf\b", text, re.IGNORECASE)
+    car = load_vehicle("mixer-6x4")
+    rows = {r[0]: r for r in c.rows if r and r[0] in car.legs}
+    for leg in car.legs:
+        perf = iff_performance(car, IFFController(20.0, leg=leg))
+        assert rows[leg][2] == fmt(perf.peak_reduction_db, 3)  # as printed, 3 digits
+    axle = {r[0]: r for r in c.rows if r and r[0] in ("steer", "rear_bogie_axle1")}
+    st = car.static().to_dict()
+    loads = {a["part"]: a["load_n"] for a in st["axles"]}
+    assert axle["steer"][1] == fmt(loads["steer"], 6)
+
+
+def test_a_half_car_vehicle_file_as_given_gets_the_preset_report():
+    """--vehicle paper-halfcar without changes is the paper's report (the reproduction);
+    with a --set it is a vehicle's report."""
+    from argparse import Namespace
+
+    from mixervib.cli.common import load_model
+    from mixervib.cli.control import _preset_of
+
+    def model(**kw):
+        base = dict(vehicle="paper-halfcar", preset=None, params=None, overrides=[],
+                    concrete_kg=None, load_case=None)
+        return load_model(Namespace(**{**base, **kw}))
+
+    assert _preset_of(model()) == "paper"
+    assert _preset_of(model(vehicle="typical-halfcar")) == "typical"
+    assert _preset_of(model(overrides=[("seat.mass", 90.0)])) is None
+    assert _preset_of(model(load_case="empty")) is None
+    assert _preset_of(model(vehicle="mixer-6x4")) is None

@@ -1,4 +1,5 @@
-"""The main job of ``make demo``: the paper preset's model as numbers, JSON and plots."""
+"""The main job of ``make demo``: the paper preset's model as numbers, JSON and plots (or
+any vehicle file's: its description, modes, responses and its report)."""
 
 from __future__ import annotations
 
@@ -20,6 +21,8 @@ from mixervib.paper.targets import PAPER_MODES_RAD_S
 from mixervib.params.io import to_toml
 from mixervib.plotting import pyplot
 from mixervib.report import write_report
+from mixervib.report.vehicle_report import write_vehicle_report
+from mixervib.vehicles.writer import to_toml as vehicle_toml
 
 
 def run_demo(car, out: Path, preset: str = "paper",
@@ -33,8 +36,12 @@ def run_demo(car, out: Path, preset: str = "paper",
     say = progress or (lambda _msg: None)
     files = _Files(Path(out))
     steps = 6
+    halfcar = hasattr(car, "params")  # a vehicle file has no half-car parameter set
     say(f"[1/{steps}] parameters and equations")
-    files.text("params.toml", to_toml(car.params, preset, "parameters used by the demo"))
+    if halfcar:
+        files.text("params.toml", to_toml(car.params, preset, "parameters used by the demo"))
+    else:
+        files.text("vehicle.toml", vehicle_toml(car.spec, "the vehicle used by the demo"))
     files.text("equations.txt", equations_text(car.symbolic_model()))
     say(f"[2/{steps}] modes")
     mr = modes(car)
@@ -46,20 +53,22 @@ def run_demo(car, out: Path, preset: str = "paper",
     fr = frequency_response(car, "road_heave", "seat_disp", w)
     files.figure("seat_frf", fr.plot(mark_peaks=True, title="ground (both tyres) to seat"),
                  svg=True)
-    say(f"[4/{steps}] the paper's Fig. 5")
-    f5 = paper_fig5(car, w)
-    files.figure("fig5", f5.plot())
+    say(f"[4/{steps}] the paper's Fig. 5" + ("" if halfcar else ": not for this vehicle"))
+    f5 = paper_fig5(car, w) if halfcar else None
+    if f5 is not None:
+        files.figure("fig5", f5.plot())
     say(f"[5/{steps}] step and bump responses")
     step_resp, bump_resp = _responses(car, files)
     say(f"[6/{steps}] summary")
     files.text("summary.json", json.dumps(_summary(car, preset, mr, fr, f5, step_resp,
                                                    bump_resp), indent=2))
     if report:
-
         say("the HTML report:")
-        files.written.append(write_report(car, out, preset=preset, n_robust=n_robust,
-                                          progress=lambda m: say("  " + m),
-                                          fem_base_size_m=fem_base_size_m))
+        files.written.append(
+            write_report(car, out, preset=preset, n_robust=n_robust,
+                         progress=lambda m: say("  " + m), fem_base_size_m=fem_base_size_m)
+            if halfcar else write_vehicle_report(car, out, n_robust=n_robust,
+                                                 progress=lambda m: say("  " + m)))
     return files.written
 
 
@@ -97,6 +106,16 @@ def _responses(car, files: _Files):
 
 
 def _summary(car, preset, mr, fr, f5, step_resp, bump_resp) -> dict:
+    common = {
+        "seat_frf_peaks": fr.peaks(),
+        "step_settling_time_s": step_resp.settling_time("seat_disp", reference="step"),
+        "bump_settling_time_s": bump_resp.settling_time("seat_disp", reference="peak"),
+        "static_deflection": car.static_deflection(),
+        "seat_peak_step_m": float(np.max(step_resp["seat_disp"])),
+    }
+    if f5 is None:
+        return {"vehicle": car.name, "modes_rad_s": [float(w) for w in mr.omega_rad_s],
+                **common}
     return {
         "preset": preset,
         "paper_modes": [

@@ -53,20 +53,48 @@ def cmd_lqr(args):
 
 
 def cmd_report(args):
-    from mixervib.report import write_report
-
     model = load_model(args)
-    path = write_report(model.car, args.out, preset=model.preset or "custom",
-                        n_robust=args.n_robust, progress=say(args),
-                        fem_base_size_m=args.fem_base_size)
+    preset = _preset_of(model)
+    if model.vehicle is not None and preset is None:
+        from mixervib.report.vehicle_report import write_vehicle_report
+
+        path = write_vehicle_report(model.car, args.out, n_robust=args.n_robust,
+                                    progress=say(args))
+    else:
+        from mixervib.report import write_report
+
+        car = model.car if model.vehicle is None else _preset_car(preset)
+        path = write_report(car, args.out, preset=preset or model.preset or "custom",
+                            n_robust=args.n_robust, progress=say(args),
+                            fem_base_size_m=args.fem_base_size)
     emit(args, {"report": wrote(path)}, f"report: {path}", model)
+
+
+def _preset_of(model) -> str | None:
+    """The preset a half-car vehicle file is, as given (no --set, load case or payload):
+    its report is the preset's, with the paper's reproduction for paper-halfcar."""
+    from mixervib.vehicles.catalogue import PRESET_OF
+
+    if model.vehicle in PRESET_OF and not model.overrides and model.concrete_kg is None \
+            and model.load_case == model.car.spec.load_case:
+        return PRESET_OF[model.vehicle]
+    return None
+
+
+def _preset_car(preset: str):
+    from mixervib.params import load_params
+    from mixervib.vehicles.halfcar import HalfCar
+
+    return HalfCar(load_params(preset=preset))
 
 
 def cmd_demo(args):
     from mixervib.demo import run_demo
 
     model = load_model(args)
-    written = run_demo(model.car, args.out, preset=model.preset or "custom",
+    preset = _preset_of(model)
+    car = model.car if model.vehicle is None or preset is None else _preset_car(preset)
+    written = run_demo(car, args.out, preset=preset or model.preset or "custom",
                        progress=say(args), n_robust=args.n_robust,
                        report=not args.no_report, fem_base_size_m=args.fem_base_size)
     for p in written:

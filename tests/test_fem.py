@@ -202,3 +202,60 @@ def test_mesh_written_and_read_back_gives_the_same_answer(capsys, tmp_path, truc
         d = json.loads(capsys.readouterr().out)
         assert d["nodes"] == truck_static.nodes
         assert d["max_von_mises_pa"] == pytest.approx(truck_static.max_von_mises_pa, rel=1e-9)
+
+
+@pytest.fixture(scope="module")
+def mixer_fe():
+    from mixervib.fem.elasticity import assemble
+    from mixervib.vehicles import load_vehicle
+
+    car = load_vehicle("mixer-6x4")
+    fe = truck_mesh(car)
+    return car, fe, assemble(fe, 1)
+
+
+def test_the_fe_truck_takes_a_vehicle_s_axle_list(mixer_fe):
+    """mixer-6x4 as an FE slice: its three axles (the soft springs as blocks), the sprung
+    cab on its mounts; its weight on the ground is the vehicle's, to the mesh's mass."""
+    from mixervib.fem.analysis import static
+    from mixervib.fem.layout import vehicle_layout
+
+    car, fe, a = mixer_fe
+    assert {"steer tyre", "drive1 tyre", "drive2 tyre", "steer spring block",
+            "cab mount 1", "cab mount 2", "cab", "seat", "drum"} <= set(fe.parts)
+    assert set(fe.regions) == {"steer", "rear_bogie_axle1", "rear_bogie_axle2", "engine",
+                               "seat", "body", "cab"}
+    st = static(fe, a=a)
+    # the slice's mass: the vehicle's (the drum's shell taken from the rail), the links
+    # massless but for 1 kg/m^3
+    assert st.weight_n / 9.80665 == pytest.approx(car.total_mass, rel=1e-4)
+    assert st.reaction_n == pytest.approx(st.weight_n, rel=1e-6)
+    assert st.leaf_spring_max_pa is None and "elastic blocks" in st.summary()
+    lay = vehicle_layout(car)
+    # the bogie's axles: their spring in series with their half of the trunnion
+    k_series = 1 / (1 / 2.0e6 + 1 / 2.5e7)
+    assert [a.k_spring for a in lay.axles[1:]] == pytest.approx([k_series] * 2)
+
+
+def test_fe_modes_of_a_vehicle_pair_with_its_lumped_modes(mixer_fe):
+    """The modes the slice and the lumped vehicle share agree: the steer axle's hop
+    (tyre and spring blocks, exact stiffness) to 1 %, the seat to 10 %; the bogie
+    beam's modes, which the slice has no beam for, are not paired."""
+    from mixervib.fem.analysis import modal
+    from mixervib.fem.compare import compare
+
+    car, fe, a = mixer_fe
+    cmp = compare(car, a, modal(fe, n=16, a=a))
+    pairs = {p["dof"]: p for p in cmp.pairs}
+    assert "rear_bogie_beam_pitch" not in pairs and "rear_bogie_beam_bounce" not in pairs
+    assert abs(pairs["steer"]["error_percent"]) < 1.0 and pairs["steer"]["mac"] > 0.99
+    seat = next(p for p in cmp.pairs if p["lumped_mode"] == 1)
+    assert seat["dof"] == "seat" and abs(seat["error_percent"]) < 10 and seat["mac"] > 0.85
+
+
+def test_fe_on_a_spatial_vehicle_is_one_line(capsys):
+    from mixervib.cli import main
+
+    assert main(["fem", "static", "--vehicle", "mixer-6x4-3d"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "planar" in err and "mixer-6x4" in err

@@ -30,22 +30,27 @@ def _fe_params(args):
 
 
 def _fem_mesh(args, model):
-    from mixervib.fem.truck import truck_boxes, truck_mesh
+    from mixervib.fem.layout import regions
+    from mixervib.fem.truck import truck_boxes, truck_layout, truck_mesh
 
     if getattr(args, "mesh", None) and args.refine:
         raise AnalysisInputError("--refine does nothing with --mesh (the mesh is read as it "
                                  "is); accepted: one of them")
     fe_params = _fe_params(args)
-    boxes = truck_boxes(model.params, fe_params)  # a geometry that cannot be built fails now
+    layout = truck_layout(model.params if model.vehicle is None else model.car)
+    boxes = truck_boxes(layout, fe_params)  # a geometry that cannot be built fails now
     progress = say(args) or (lambda _m: None)
     if getattr(args, "mesh", None):
+        from dataclasses import replace
+
         from mixervib.fem.mesh import read_mesh
 
         parts = tuple(dict.fromkeys(b.part for b in boxes))
-        return read_mesh(args.mesh, parts, {b.part: b.material for b in boxes},
-                         fe_params.width_m)
+        fe = read_mesh(args.mesh, parts, {b.part: b.material for b in boxes},
+                       fe_params.width_m)
+        return replace(fe, regions=regions(layout))
     progress(f"meshing the truck (refine {args.refine}) ...")
-    return truck_mesh(model.params, fe_params, refine=args.refine)
+    return truck_mesh(layout, fe_params, refine=args.refine)
 
 
 def cmd_fem_mesh(args):
@@ -111,17 +116,16 @@ def cmd_fem_compare(args):
     a = assemble(fe, args.order)
     fm = modal(fe, n=args.n, order=args.order, a=a)
     cmp = compare(model.car, a, fm)
-    ident = identify(model.car, a, fm)
     d = cmp.to_dict()
-    d["identification"] = ident.to_dict()
-    lines = [f"{'lumped mode':<24} {'rad/s':>9}   {'FE mode':>7} {'rad/s':>9} {'MAC':>6} "
-             f"{'diff':>8}"]
-    for pr in cmp.pairs:
-        lines.append(f"{pr['lumped_mode']:>2} {pr['dof']:<21} {pr['omega_lumped_rad_s']:>9.2f}"
-                     f"   {pr['fe_mode']:>7} {pr['omega_fe_rad_s']:>9.2f} {pr['mac']:>6.3f} "
-                     f"{pr['error_percent']:>+7.1f}%")
-    lines.append("half-car identified from the FE model, against the preset:")
-    lines += [f"  {k:<5} {v:+8.1f} %" for k, v in ident.differences().items()]
+    lines = [cmp.summary()]
+    if model.vehicle is None:
+        ident = identify(model.car, a, fm)
+        d["identification"] = ident.to_dict()
+        lines.append(ident.summary())
+    else:  # the identification fits the half-car's parameters
+        d["identification"] = None
+        lines.append("(the half-car's identification from the FE model is for the half-car "
+                     "presets; a vehicle's modes are compared only)")
     emit(args, d, "\n".join(lines), model)
 
 

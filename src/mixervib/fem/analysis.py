@@ -43,8 +43,8 @@ class FEStatic(Result):
     yield_strength_pa: float | None
     safety_factor: float | None
     max_by_component_pa: dict
-    leaf_spring_max_pa: float
-    leaf_spring_safety_factor: float
+    leaf_spring_max_pa: float | None  # None: the springs are blocks, not leaves
+    leaf_spring_safety_factor: float | None
     reaction_n: float
     weight_n: float
     displacement: np.ndarray
@@ -62,10 +62,15 @@ class FEStatic(Result):
         return (f"{self.nodes} nodes, {self.elements} tetrahedra\n"
                 f"max von Mises {self.max_von_mises_pa / 1e6:.4g} MPa in the "
                 f"{self.max_component} at x, y, z = {loc} m; safety factor {sf}\n"
-                f"leaf springs: max {self.leaf_spring_max_pa / 1e6:.4g} MPa, safety factor "
-                f"{self.leaf_spring_safety_factor:.4g} against 1,300 MPa (paper: 716 MPa, "
-                "about 2)\n" + "\n".join(f"  {k:<18} {v / 1e6:10.4g} MPa"
+                + self._leaf_line() + "\n".join(f"  {k:<18} {v / 1e6:10.4g} MPa"
                                           for k, v in self.max_by_component_pa.items()))
+
+    def _leaf_line(self) -> str:
+        if self.leaf_spring_max_pa is None:
+            return "springs: elastic blocks (too soft for a leaf the mesh can resolve)\n"
+        return (f"leaf springs: max {self.leaf_spring_max_pa / 1e6:.4g} MPa, safety factor "
+                f"{self.leaf_spring_safety_factor:.4g} against 1,300 MPa (paper: 716 MPa, "
+                "about 2)\n")
 
     def plot(self, ax=None):
         """Von Mises stress on the deformed side view."""
@@ -101,12 +106,12 @@ def static(fe: FEMesh, order: int = 1, a: Assembled | None = None) -> FEStatic:
     reaction = float((a.K @ u - f)[fixed][np.isin(fixed, a.basis.nodal_dofs[2])].sum())
     by_part = {name: float(vm[fe.part_index == i].max()) for i, name in enumerate(fe.parts)}
     leaves = [n for n in fe.parts if n.endswith("leaf spring")]
-    leaf_max = max(by_part[n] for n in leaves)
-    leaf_strength = fe.materials[leaves[0]].strength
+    leaf_max = max(by_part[n] for n in leaves) if leaves else None
+    leaf_safety = fe.materials[leaves[0]].strength / leaf_max if leaves else None
     return FEStatic(fe.n_nodes, fe.n_elements, float(vm[k]), part,
                     tuple(float(c) for c in centroid), strength,
                     strength / float(vm[k]) if strength else None, by_part,
-                    leaf_max, leaf_strength / leaf_max, reaction, float(-f.sum()), u, vm, fe, a)
+                    leaf_max, leaf_safety, reaction, float(-f.sum()), u, vm, fe, a)
 
 
 REGIONS = {
@@ -114,6 +119,15 @@ REGIONS = {
     "rear_axle": ("rear axle",),
     "body": ("chassis rail", "cab", "drum"),
 }
+
+
+def _naming_regions(fe) -> dict[str, tuple[str, ...]]:
+    """The parts whose kinetic energy names a mode: the mesh's regions without the
+    massless pads, or the half-car's."""
+    if fe.regions is None:
+        return REGIONS
+    return {name: tuple(p for p in r.parts if not p.endswith(" pad"))
+            for name, r in fe.regions.items()}
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -187,7 +201,7 @@ def modal(fe: FEMesh, n: int = 10, order: int = 1, a: Assembled | None = None) -
         mphi = a.M @ phi
         contrib = phi * mphi
         by_region = {}
-        for region, parts in REGIONS.items():
+        for region, parts in _naming_regions(fe).items():
             idx = [fe.parts.index(pt) for pt in parts if pt in fe.parts]
             mask = np.isin(node_part[dof_node.clip(0)], idx) & (dof_node >= 0)
             by_region[region] = float(contrib[mask].sum())
@@ -196,7 +210,7 @@ def modal(fe: FEMesh, n: int = 10, order: int = 1, a: Assembled | None = None) -
         main = max(by_region, key=by_region.get)
         gz = (r_z @ mphi) ** 2 / (phi @ mphi) / total_z
         gt = (r_th @ mphi) ** 2 / (phi @ mphi) / total_th
-        if main == "body":
+        if main == "body":  # the truck's body: bounce or pitch by its effective masses
             main = "body_bounce" if gz >= gt else "body_pitch"
         names.append(main)
         energies.append(by_region)

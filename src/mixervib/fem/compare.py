@@ -19,6 +19,7 @@ from mixervib.display import Result
 from mixervib.errors import ImplausibleParameterWarning
 from mixervib.fem.analysis import FEModes
 from mixervib.fem.elasticity import Assembled
+from mixervib.fem.layout import Region
 from mixervib.linear.modal import modes
 from mixervib.params.schema import HalfCarParams
 from mixervib.vehicles.halfcar import HalfCar
@@ -47,22 +48,35 @@ def _region_nodes(fe, parts) -> np.ndarray:
     return np.unique(fe.mesh.t[:, np.isin(fe.part_index, idx)])
 
 
-def projection(a: Assembled) -> np.ndarray:
-    """Matrix P (6 x n_dofs): lumped DOFs [x_F, x_R, x_M, x_P, x_V, theta] from FE DOFs."""
+HALF_CAR_DOFS = ("front_axle", "rear_axle", "engine", "seat", "body_bounce", "body_pitch")
+
+
+def _regions(fe) -> dict:
+    if fe.regions is not None:
+        return fe.regions
+    return {name: Region(parts, ("body_bounce", "body_pitch") if name == "body" else (name,))
+            for name, parts in REGION_PARTS.items()}
+
+
+def projection(a: Assembled, dofs=HALF_CAR_DOFS) -> np.ndarray:
+    """Matrix P (len(dofs) x n_dofs): the lumped DOFs ``dofs`` (default the half-car's
+    [x_F, x_R, x_M, x_P, x_V, theta]) from FE DOFs. A DOF no region of the mesh moves
+    (a bogie beam) is a row of zeros."""
     fe = a.fe
     w = _node_mass(a)
-    P = np.zeros((6, a.K.shape[0]))
+    P = np.zeros((len(dofs), a.K.shape[0]))
     uz = a.basis.nodal_dofs[2]
-    for row, dof in enumerate(("front_axle", "rear_axle", "engine", "seat")):
-        nodes = _region_nodes(fe, REGION_PARTS[dof])
-        P[row, uz[nodes]] = w[nodes] / w[nodes].sum()
-    nodes = _region_nodes(fe, REGION_PARTS["body"])
-    x = fe.mesh.p[0, nodes]
-    X = np.column_stack([np.ones_like(x), x])
-    Wx = X * w[nodes, None]
-    fit = np.linalg.solve(X.T @ Wx, Wx.T)  # (2, n): [x_V, theta] from u_z of the body
-    P[4, uz[nodes]] = fit[0]
-    P[5, uz[nodes]] = fit[1]
+    for r in _regions(fe).values():
+        nodes = _region_nodes(fe, r.parts)
+        if len(r.dofs) == 1:
+            P[dofs.index(r.dofs[0]), uz[nodes]] = w[nodes] / w[nodes].sum()
+            continue
+        x = fe.mesh.p[0, nodes] - r.x_m
+        X = np.column_stack([np.ones_like(x), x])
+        Wx = X * w[nodes, None]
+        fit = np.linalg.solve(X.T @ Wx, Wx.T)  # (2, n): [bounce, pitch] from u_z
+        P[dofs.index(r.dofs[0]), uz[nodes]] = fit[0]
+        P[dofs.index(r.dofs[1]), uz[nodes]] = fit[1]
     return P
 
 
@@ -110,15 +124,22 @@ class FECompare(Result):
         return "\n".join(lines)
 
 
-def compare(car: HalfCar, a: Assembled, fe_modes: FEModes) -> FECompare:
-    """Pair every lumped mode with the FE mode whose projected shape matches it best."""
+def compare(car, a: Assembled, fe_modes: FEModes) -> FECompare:
+    """Pair every lumped mode with the FE mode whose projected shape matches it best: the
+    half-car's or a planar vehicle's (its DOFs without a region in the FE slice, such as
+    a bogie beam's, left out of the MAC, and a mode with half its kinetic energy or more
+    in them is not paired)."""
     lm = modes(car)
-    P = projection(a)
-    projected = P @ fe_modes.shapes
-    M = car.model.M
-    mac = weighted_mac(lm.shapes, projected, M)
+    dofs = tuple(car.dofs)
+    P = projection(a, dofs)
+    seen = np.flatnonzero(np.any(P != 0, axis=1))
+    projected = (P @ fe_modes.shapes)[seen]
+    M = car.model.M[np.ix_(seen, seen)]
+    mac = weighted_mac(lm.shapes[seen], projected, M)
     pairs = []
     for k in range(len(lm)):
+        if lm.energy[seen, k].sum() < 0.5:  # mostly in DOFs the slice does not have
+            continue
         j = int(np.argmax(mac[k]))
         pairs.append({"lumped_mode": k + 1, "dof": lm.dominant_dofs[k], "fe_mode": j + 1,
                       "omega_lumped_rad_s": float(lm.omega_rad_s[k]),
@@ -131,7 +152,8 @@ def compare(car: HalfCar, a: Assembled, fe_modes: FEModes) -> FECompare:
 
 
 def fe_masses(a: Assembled) -> dict:
-    """Masses (kg), body inertia about its centre (kg m^2) and body centre (m) of the FE model."""
+    """Masses (kg), body inertia about its centre (kg m^2) and body centre (m) of the FE model
+    of the half-car."""
     fe = a.fe
     w = _node_mass(a)
     out = {}

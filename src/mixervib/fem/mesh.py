@@ -55,6 +55,8 @@ class FEMesh:
     parts : tuple of str
     materials : dict of part name to Material
     width_m : float, lateral extent of the model
+    regions : dict of name to :class:`~mixervib.fem.layout.Region`, the parts that move
+        as each lumped DOF (None: the half-car's)
     """
 
     mesh: object
@@ -62,6 +64,7 @@ class FEMesh:
     parts: tuple[str, ...]
     materials: dict
     width_m: float
+    regions: dict | None = None
 
     @property
     def n_nodes(self) -> int:

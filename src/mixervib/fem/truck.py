@@ -1,4 +1,5 @@
-"""The truck mixer as a finite element model, driven by the same parameters as the half-car.
+"""The truck mixer as a finite element model, driven by the same parameters as the half-car
+or by a planar vehicle file (any number of axles, a sprung cab; :mod:`mixervib.fem.layout`).
 
 A slice of the truck, 3-D tetrahedra with the lateral displacement held at zero (the
 paper's "vertical translation and rotation about the lateral axis" only), x forward
@@ -9,12 +10,15 @@ from the body's centre of gravity G, z up from the ground:
 - axles: steel blocks carrying m_F, m_R;
 - leaf springs: one steel leaf per axle, loaded at mid-span by the axle through a pad
   and hung from the chassis rail at its ends by bonded hangers, its thickness sized so
-  that a beam clamped at both ends has the preset's k_F, k_R (192 E I / l^3);
+  that a beam clamped at both ends has the preset's k_F, k_R (192 E I / l^3); a spring
+  whose leaf would be thinner than ``min_leaf_thickness_m`` (a real truck's soft multi-
+  leaf pack as one leaf: millimetres thin, and a mesh of millions of elements) is an
+  elastic block of its stiffness instead, and its stress is not a leaf's;
 - chassis rail, cab (walls and floor), drum: the body. The drum (shell and concrete)
   is stiff (ten times steel's modulus) and carries m_C plus its shell; the rail's
   density makes up m_V, and the drum sits where the body's centre of gravity falls at G;
 - engine on two mount blocks (stiffness k_M), seat on a seat block (k_P), on the cab
-  floor and the rail.
+  floor and the rail; a vehicle's sprung cab on blocks of its mounts' stiffness.
 
 Where a lumped value cannot be reproduced exactly by a block (shear of a thick leaf,
 the hangers in series, the flexibility of the rail), the FE model says so through
@@ -24,11 +28,12 @@ hit the paper's numbers.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from mixervib.errors import ParameterError, suggest
+from mixervib.fem.layout import FECab, TruckLayout, halfcar_layout, regions, vehicle_layout
 from mixervib.fem.mesh import Box, FEMesh, Material, mesh_boxes
 from mixervib.params.schema import HalfCarParams
 
@@ -63,6 +68,7 @@ class TruckFEParams:
     drum_length_m: float = 4.0
     drum_height_m: float = 1.6
     mesh_size_m: float = 0.1
+    min_leaf_thickness_m: float = 0.03  # a softer spring is an elastic block
 
 
 def fe_params_from_toml(text: str, source: str) -> TruckFEParams:
@@ -113,22 +119,37 @@ def _block(name, x0, x1, z0, z1, mass_kg, E, nu, width, size=None, strength=None
     return Box(name, x0, x1, z0, z1, Material(name, E, nu, rho, strength), size)
 
 
-def truck_boxes(p: HalfCarParams, f: TruckFEParams | None = None) -> list[Box]:
-    """The boxes of the FE truck for the half-car parameters ``p``."""
+def truck_layout(truck) -> TruckLayout:
+    """A layout from the half-car's parameters, a vehicle (planar, any number of axles)
+    or a layout."""
+    if isinstance(truck, TruckLayout):
+        return truck
+    if isinstance(truck, HalfCarParams):
+        return halfcar_layout(truck)
+    if hasattr(truck, "params"):  # a HalfCar
+        return halfcar_layout(truck.params)
+    return vehicle_layout(truck)
+
+
+def truck_boxes(truck, f: TruckFEParams | None = None) -> list[Box]:
+    """The boxes of the FE truck for ``truck``: the half-car's parameters, a HalfCar, a
+    planar vehicle or a :class:`~mixervib.fem.layout.TruckLayout`."""
     f = f or TruckFEParams()
-    boxes, leaf_t, leaf_mass_total = _running_gear(p, f)
+    L = truck_layout(truck)
+    boxes, leaf_t, leaf_mass_total = _running_gear(L, f)
     z_leaf = f.tyre_height_m + f.axle_height_m + f.pad_height_m
-    z_rail = z_leaf + max(leaf_t.values()) + f.hanger_height_m
+    z_rail = z_leaf + max(leaf_t.values(), default=0.0) + f.hanger_height_m
     # the shorter leaf's hangers reach the rail: lengthen them
     for i, bx in enumerate(boxes):
         if bx.part.endswith("hanger") and bx.z1 < z_rail:
             boxes[i] = Box(bx.part, bx.x0, bx.x1, bx.z0, z_rail, bx.material, bx.size)
+    boxes += _spring_blocks(L, f, leaf_t, z_leaf, z_rail)
     z_top = z_rail + f.rail_height_m
-    cab_boxes, (c_lo, c_hi) = _cab(p, f, z_top)
-    return boxes + cab_boxes + _body(p, f, z_rail, z_top, c_lo, c_hi, leaf_mass_total)
+    cab_boxes, (c_lo, c_hi) = _cab(L, f, z_top)
+    return boxes + cab_boxes + _body(L, f, z_rail, z_top, c_lo, c_hi, leaf_mass_total)
 
 
-def _running_gear(p: HalfCarParams, f: TruckFEParams):
+def _running_gear(L: TruckLayout, f: TruckFEParams):
     """Tyres, axles, pads, leaves and hangers; the leaves' thicknesses (m) and mass (kg)."""
     b = f.width_m
     boxes: list[Box] = []
@@ -137,16 +158,21 @@ def _running_gear(p: HalfCarParams, f: TruckFEParams):
     z_leaf = z_pad + f.pad_height_m
     leaf_t = {}
     leaf_mass_total = 0.0
-    for side, x_a, k_t, k_s, m_u in (("front", p.L_F, p.k_WF, p.k_F, p.m_F),
-                                     ("rear", -p.L_R, p.k_WR, p.k_R, p.m_R)):
-        span = f.leaf_span_m - f.hanger_length_m  # between the hangers' centres
-        # the hangers are bonded to the leaf's ends, which makes it a clamped-clamped beam
-        # under a central load: k = 192 E I / l^3, I = b t^3 / 12
-        t = (k_s * span**3 / (16 * SPRING_STEEL.E * b)) ** (1 / 3)
-        leaf_t[side] = t
+    for ax in L.axles:
+        side, x_a, k_t, k_s, m_u = ax.name, ax.x_m, ax.k_tyre, ax.k_spring, ax.mass_kg
+        t = leaf_thickness(k_s, f)
         area_t = f.tyre_length_m * b
         boxes.append(_block(f"{side} tyre", x_a - f.tyre_length_m / 2, x_a + f.tyre_length_m / 2,
                             0.0, z_axle, None, k_t * f.tyre_height_m / area_t, 0.0, b))
+        if t < f.min_leaf_thickness_m:  # an elastic block, added once the rail's height is known
+            boxes.append(_block(f"{side} axle", x_a - f.axle_length_m / 2,
+                                x_a + f.axle_length_m / 2, z_axle, z_pad, m_u, STEEL.E,
+                                STEEL.nu, b))
+            boxes.append(_block(f"{side} axle pad", x_a - f.pad_length_m / 2,
+                                x_a + f.pad_length_m / 2, z_pad, z_leaf, None, STEEL.E,
+                                STEEL.nu, b))
+            continue
+        leaf_t[side] = t
         leaf_mass = SPRING_STEEL.rho * f.leaf_span_m * t * b
         leaf_mass_total += leaf_mass
         axle_mass = max(m_u - 0.5 * leaf_mass, 0.1 * m_u)
@@ -166,60 +192,111 @@ def _running_gear(p: HalfCarParams, f: TruckFEParams):
     return boxes, leaf_t, leaf_mass_total
 
 
-def _cab(p: HalfCarParams, f: TruckFEParams, z_top: float):
-    """The engine on its mounts, the cab above it and the seat on its block; the cab's
-    extent along the truck (m)."""
+def leaf_thickness(k_n_m: float, f: TruckFEParams) -> float:
+    """The leaf of stiffness ``k_n_m``: the hangers are bonded to its ends, which makes it
+    a clamped-clamped beam under a central load, k = 192 E I / l^3, I = b t^3 / 12 (m)."""
+    span = f.leaf_span_m - f.hanger_length_m  # between the hangers' centres
+    return (k_n_m * span**3 / (16 * SPRING_STEEL.E * f.width_m)) ** (1 / 3)
+
+
+def _spring_blocks(L: TruckLayout, f: TruckFEParams, leaf_t, z0: float, z1: float):
+    """The springs too soft for a leaf the mesh resolves: elastic blocks (Poisson's ratio
+    0, k = E A / h) from the axle's pad to the rail, the pad's length long."""
+    b, length = f.width_m, f.pad_length_m
+    return [_block(f"{ax.name} spring block", ax.x_m - length / 2, ax.x_m + length / 2, z0, z1,
+                   None, ax.k_spring * (z1 - z0) / (length * b), 0.0, b)
+            for ax in L.axles if ax.name not in leaf_t]
+
+
+def _cab(L: TruckLayout, f: TruckFEParams, z_top: float):
+    """The engine on its mounts, the cab above it (on its own mounts when sprung) and the
+    seat on its block; the cab's extent along the truck (m)."""
     b = f.width_m
-    x_hi = p.L_F + 0.9
-    xs, xm = p.seat_position, p.engine_position
+    (m_eng, xm, k_mount), (m_seat, xs, k_seat) = L.engine, L.seat
+    half = _engine_half_length(L, f)
     boxes: list[Box] = []
-    m_lo, m_hi = xm - f.engine_length_m / 2, xm + f.engine_length_m / 2
+    m_lo, m_hi = xm - half, xm + half
     area_m = 2 * 0.1 * b
-    E_mount = p.k_M * f.mount_height_m / area_m
+    E_mount = k_mount * f.mount_height_m / area_m
     for x0 in (m_lo + 0.05, m_hi - 0.15):
         boxes.append(_block("engine mount", x0, x0 + 0.1, z_top, z_top + f.mount_height_m, None,
                             E_mount, 0.0, b))
     z_eng = z_top + f.mount_height_m
-    boxes.append(_block("engine", m_lo, m_hi, z_eng, z_eng + f.engine_height_m, p.m_M, STEEL.E,
+    boxes.append(_block("engine", m_lo, m_hi, z_eng, z_eng + f.engine_height_m, m_eng, STEEL.E,
                         STEEL.nu, b))
-    # cab: two walls on the rail and a floor above the engine
+    # cab: walls on the rail (a sprung cab's on its mounts) and a floor above the engine
     z_floor = z_eng + f.engine_height_m + 0.05
-    c_lo, c_hi = min(m_lo, xs - f.seat_length_m) - 0.2, max(m_hi, xs + f.seat_length_m) + 0.2
-    c_hi = min(c_hi, x_hi)
     wall = 0.1
-    cab_vol = (2 * wall * (z_floor - z_top) + (c_hi - c_lo) * 0.1) * b
-    cab = Material("cab", STEEL.E, STEEL.nu, f.cab_mass_kg / cab_vol, STEEL.strength)
-    for x0 in (c_lo, c_hi - wall):
-        boxes.append(Box("cab", x0, x0 + wall, z_top, z_floor, cab))
+    if L.cab is None:
+        c_lo = min(m_lo, xs - f.seat_length_m) - 0.2
+        c_hi = min(max(m_hi, xs + f.seat_length_m) + 0.2, L.front_x_m + 0.9)
+        walls, z_wall, cab_mass = (c_lo, c_hi - wall), z_top, f.cab_mass_kg
+    else:
+        xs_m = [x for x, _ in L.cab.mounts]
+        c_lo, c_hi = min(xs_m) - wall / 2, max(xs_m) + wall / 2
+        walls, z_wall = tuple(x - wall / 2 for x in xs_m), z_top + f.mount_height_m
+        cab_mass = L.cab.mass_kg
+        boxes += _cab_mounts(L.cab, f, z_top, z_wall)
+    cab_vol = (len(walls) * wall * (z_floor - z_wall) + (c_hi - c_lo) * 0.1) * b
+    cab = Material("cab", STEEL.E, STEEL.nu, cab_mass / cab_vol, STEEL.strength)
+    for x0 in walls:
+        boxes.append(Box("cab", x0, x0 + wall, z_wall, z_floor, cab))
     boxes.append(Box("cab", c_lo, c_hi, z_floor, z_floor + 0.1, cab))
     z_seat = z_floor + 0.1
     area_s = 0.3 * b
     boxes.append(_block("seat spring", xs - 0.15, xs + 0.15, z_seat, z_seat + f.seat_block_height_m,
-                        None, p.k_P * f.seat_block_height_m / area_s, 0.0, b))
+                        None, k_seat * f.seat_block_height_m / area_s, 0.0, b))
     z_s2 = z_seat + f.seat_block_height_m
     boxes.append(_block("seat", xs - f.seat_length_m / 2, xs + f.seat_length_m / 2, z_s2,
-                        z_s2 + f.seat_height_m, p.m_P, STEEL.E, STEEL.nu, b))
+                        z_s2 + f.seat_height_m, m_seat, STEEL.E, STEEL.nu, b))
     return boxes, (c_lo, c_hi)
 
 
-def _body(p: HalfCarParams, f: TruckFEParams, z_rail, z_top, c_lo, c_hi,
-          leaf_mass_total) -> list[Box]:
-    """The rail and the drum: the rest of the body, its centre of gravity at x = 0."""
-    b = f.width_m
-    x_lo, x_hi = -p.L_R - 1.2, p.L_F + 0.9
-    m_drum = p.m_C + f.drum_shell_kg
-    # half of each leaf is unsprung (taken from the axle), half sprung (from the rail)
-    m_rail = p.m_V - m_drum - f.cab_mass_kg - 0.5 * leaf_mass_total
-    if m_rail <= 0:
+def _engine_half_length(L: TruckLayout, f: TruckFEParams) -> float:
+    """Half the engine block's length: ``engine_length_m`` / 2, shortened about its centre
+    where a sprung cab's mount stands in its way on the rail (a slice has one y)."""
+    half = f.engine_length_m / 2
+    xm = L.engine[1]
+    for x, _ in (L.cab.mounts if L.cab is not None else ()):
+        gap = abs(x - xm) - 0.1  # the mount's half length and a clearance
+        if gap < 0.15:
+            raise ParameterError(f"{L.name}: a cab mount at x = {x:.3g} m stands on the "
+                                 f"engine (x = {xm:.3g} m) in the FE slice; accepted: mounts "
+                                 "at least 0.25 m ahead of or behind the engine's centre")
+        half = min(half, gap)
+    return half
 
+
+def _cab_mounts(cab: FECab, f: TruckFEParams, z0: float, z1: float) -> list[Box]:
+    """A sprung cab's mounts: blocks on the rail at each mount's x, under a cab wall, each
+    of its mount's stiffness (k = E A / h, Poisson's ratio 0)."""
+    b, length = f.width_m, 0.1
+    return [_block(f"cab mount {j}", x - length / 2, x + length / 2, z0, z1, None,
+                   k * (z1 - z0) / (length * b), 0.0, b)
+            for j, (x, k) in enumerate(cab.mounts, start=1)]
+
+
+def _body(L: TruckLayout, f: TruckFEParams, z_rail, z_top, c_lo, c_hi,
+          leaf_mass_total) -> list[Box]:
+    """The rail and the drum: the rest of the body, its centre of gravity at x = 0 (with
+    the cab when the cab is not sprung)."""
+    b = f.width_m
+    x_lo, x_hi = L.rear_x_m - 1.2, L.front_x_m + 0.9
+    m_drum = L.payload_kg + f.drum_shell_kg
+    cab_kg = f.cab_mass_kg if L.cab is None else 0.0
+    # half of each leaf is unsprung (taken from the axle), half sprung (from the rail)
+    m_rail = L.body_mass_kg - m_drum - cab_kg - 0.5 * leaf_mass_total
+    if m_rail <= 0:
+        name = ("parameter m_V" if L.cab is None and L.name == "half-car"
+                else f"{L.name}'s body with its payload")
         raise ParameterError(
-            f"parameter m_V = {p.m_V:g} kg cannot hold the drum ({m_drum:g} kg with its "
-            f"shell), the cab ({f.cab_mass_kg:g} kg) and half the leaves "
-            f"({0.5 * leaf_mass_total:.0f} kg) of the FE model; accepted: a larger m_V or "
-            "smaller [fem] drum_shell_kg / cab_mass_kg")
+            f"{name} = {L.body_mass_kg:g} kg cannot hold the drum ({m_drum:g} kg with its "
+            f"shell), the cab ({cab_kg:g} kg) and half the leaves "
+            f"({0.5 * leaf_mass_total:.0f} kg) of the FE model; accepted: a larger body mass "
+            "or smaller [fem] drum_shell_kg / cab_mass_kg")
     x_cab = 0.5 * (c_lo + c_hi)
     x_rail = 0.5 * (x_lo + x_hi)
-    x_drum = -(m_rail * x_rail + f.cab_mass_kg * x_cab) / m_drum
+    x_drum = -(m_rail * x_rail + cab_kg * x_cab) / m_drum
     d_lo = max(x_drum - f.drum_length_m / 2, x_lo)
     d_hi = min(x_drum + f.drum_length_m / 2, c_lo - 0.05)
     return [_block("chassis rail", x_lo, x_hi, z_rail, z_top, m_rail, STEEL.E, STEEL.nu, b),
@@ -231,14 +308,17 @@ REFINE_RATIO = 2.0**-0.5
 """Mesh size ratio of one refinement step (about 2.8 times the elements)."""
 
 
-def truck_mesh(p: HalfCarParams, f: TruckFEParams | None = None, refine: int = 0) -> FEMesh:
-    """Mesh the FE truck; each ``refine`` step divides every mesh size by sqrt(2)."""
+def truck_mesh(truck, f: TruckFEParams | None = None, refine: int = 0) -> FEMesh:
+    """Mesh the FE truck (``truck`` as :func:`truck_boxes` takes it); each ``refine`` step
+    divides every mesh size by sqrt(2). The mesh carries the layout's regions."""
     f = f or TruckFEParams()
-    boxes = truck_boxes(p, f)
+    L = truck_layout(truck)
+    boxes = truck_boxes(L, f)
     scale = REFINE_RATIO**refine
     boxes = [Box(b.part, b.x0, b.x1, b.z0, b.z1, b.material, b.size * scale if b.size else None)
              for b in boxes]
-    return mesh_boxes(boxes, f.width_m, f.mesh_size_m * scale)
+    fe = mesh_boxes(boxes, f.width_m, f.mesh_size_m * scale)
+    return replace(fe, regions=regions(L))
 
 
 def leaf_stiffness_for_stress(load_n: float, stress_pa: float, f: TruckFEParams | None = None,

@@ -2,7 +2,7 @@
 
 References that share no code with the builder: the parameter presets' hand-written
 half-car (lumped/halfcar.py), an assembly written here from the TOML with tomllib
-(vehicle_reference.py), force and moment balances by hand, the planar truck for the
+(mixervib.vehicles.reference), force and moment balances by hand, the planar truck for the
 spatial one's symmetric modes, and the limit of stiff cab mounts.
 """
 
@@ -21,7 +21,7 @@ from mixervib.vehicles import load_vehicle, vehicle_names
 from mixervib.vehicles.base import G_STANDARD
 from mixervib.vehicles.catalogue import shipped_text
 from mixervib.vehicles.reader import read_vehicle_text
-from tests.vehicle_reference import reference_model
+from mixervib.vehicles.reference import reference_model
 
 MAPS = ("M", "C", "K", "F0", "F1", "Yq", "Yv", "Ya", "Y0", "Y1")
 

@@ -36,27 +36,8 @@ from mixervib.lumped.reference import (
 from mixervib.paper.targets import PAPER_MODES_RAD_S
 from mixervib.params.schema import HalfCarParams
 from mixervib.vehicles.halfcar import HalfCar
-
-
-@dataclass(frozen=True)
-class Check:
-    """One verification: the largest relative error of the computed values against the
-    reference; ``computed`` is the value (or the first of the values) mixervib gives."""
-
-    name: str
-    reference: str
-    error: float
-    tolerance: float
-    computed: float | str = ""
-
-    @property
-    def passed(self) -> bool:
-        return bool(self.error <= self.tolerance)
-
-
-def _rel(a, b) -> float:
-    a, b = np.asarray(a), np.asarray(b)
-    return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), 1e-300)))
+from mixervib.verification.check import Check, _rel
+from mixervib.verification.vehicles import vehicle_checks
 
 
 def _one_dof() -> list[Check]:
@@ -308,6 +289,7 @@ def run_verification(car: HalfCar, paper_params: HalfCarParams | None = None,
         ("IFF", _iff),
         ("finite elements", _fem),
         ("ride comfort", _comfort),
+        ("vehicle files", vehicle_checks),
         ("paper", lambda: _paper_modes(paper_params)),
     ]
     checks: list[Check] = []

@@ -98,28 +98,40 @@ def row(case, ours, baseline_name, base, err, **extra):
             "max_rel_error": err, **extra}
 
 
+def _ride_signals(car):
+    """The inputs (every tyre, engine and drum) and outputs (seat, the foremost and the
+    rearmost suspension) a time response row drives and reads, for any vehicle."""
+    road = [t.input for t in car.tyres()]
+    susp = [o for o in car.model.outputs if o.endswith("_susp_defl")]
+    return road + ["engine_force", "drum_force"], ["seat_acc", "seat_disp", susp[0], susp[-1]]
+
+
+def _label(car) -> str:
+    return "half-car" if not hasattr(car, "spec") else car.name
+
+
 def case_time_passive(car, steps, repeat, roofs):
     from scipy import signal
 
     import mixervib as mv
     from mixervib.linear.time import time_grid
 
-    ss = car.state_space().select(inputs=["road_front", "road_rear", "engine_force",
-                                          "drum_force"],
-                                  outputs=["seat_acc", "seat_disp", "front_susp_defl",
-                                           "rear_susp_defl"])
+    ins, outs = _ride_signals(car)
+    ss = car.state_space().select(inputs=ins, outputs=outs)
     t = time_grid(steps * 1e-4, 1e-4)
     rng = np.random.default_rng(1)
-    u = np.cumsum(rng.normal(size=(4, t.size)), axis=1) * 1e-6
-    u[2:] *= 1e6
+    u = np.cumsum(rng.normal(size=(len(ins), t.size)), axis=1) * 1e-6
+    u[-2:] *= 1e6
+    # from zero: a damped tyre's state carries E u(0), which lsim's x(0) = 0 would set moving
+    u -= u[:, :1]
     inputs = dict(zip(ss.inputs, u, strict=True))
     ours = timed(lambda: mv.simulate(ss, t, inputs, hold="zoh").y, repeat)
     sys_s = ss.to_scipy()
     base = timed(lambda: signal.lsim(sys_s, u.T, t, interp=False)[1].T, max(1, repeat // 2))
-    hw = hardware_limit(6, 4, 4, False, roofs)
-    return row(f"time response, passive half-car, {steps:,} steps, all four inputs (ZOH)",
-               ours, "scipy.signal.lsim (interp=False)", base, rel_error(ours[3], base[3]),
-               steps_per_s=steps / ours[0], hardware=hw,
+    hw = hardware_limit(len(car.dofs), len(ins), len(outs), False, roofs)
+    return row(f"time response, passive {_label(car)}, {steps:,} steps, {len(ins)} inputs "
+               "(ZOH)", ours, "scipy.signal.lsim (interp=False)", base,
+               rel_error(ours[3], base[3]), steps_per_s=steps / ours[0], hardware=hw,
                hardware_fraction=steps / ours[0] / hw["limit_steps_per_s"])
 
 
@@ -130,19 +142,21 @@ def case_time_iff(car, steps, repeat, roofs):
     from mixervib.control.iff import IFFController, closed_loop
     from mixervib.linear.time import time_grid
 
+    road = [t.input for t in car.tyres()]
     cl = closed_loop(car.state_space(), IFFController(20.0)).select(
-        inputs=["road_front", "road_rear"], outputs=["seat_acc", "seat_disp"])
+        inputs=road, outputs=["seat_acc", "seat_disp"])
     t = time_grid(steps * 1e-4, 1e-4)
     rng = np.random.default_rng(2)
-    u = np.cumsum(rng.normal(size=(2, t.size)), axis=1) * 1e-6
+    u = np.cumsum(rng.normal(size=(len(road), t.size)), axis=1) * 1e-6
+    u -= u[:, :1]  # from rest in both (see case_time_passive)
     inputs = dict(zip(cl.inputs, u, strict=True))
     ours = timed(lambda: mv.simulate(cl, t, inputs, hold="foh").y, repeat)
     sys_c = cl.to_control()
     base = timed(lambda: control.forced_response(sys_c, T=t, U=u).outputs, 1)
-    hw = hardware_limit(7, 2, 2, True, roofs)  # six pairs and the integrator's pole
-    return row(f"time response, IFF closed loop (13 states), {steps:,} steps (FOH)", ours,
-               "control.forced_response", base, rel_error(ours[3], base[3]),
-               steps_per_s=steps / ours[0], hardware=hw,
+    hw = hardware_limit(len(car.dofs) + 1, len(road), 2, True, roofs)  # and the integrator
+    return row(f"time response, IFF closed loop of the {_label(car)} ({cl.A.shape[0]} states)"
+               f", {steps:,} steps (FOH)", ours, "control.forced_response", base,
+               rel_error(ours[3], base[3]), steps_per_s=steps / ours[0], hardware=hw,
                hardware_fraction=steps / ours[0] / hw["limit_steps_per_s"])
 
 
@@ -151,29 +165,48 @@ def case_frf(car, repeat):
 
     import mixervib as mv
 
-    ss = car.state_space()
-    proper = [o for o in ss.outputs]
+    full = car.state_space()  # the outputs without the road's velocity (python-control's)
+    ss = full.select(outputs=[o for o, d in zip(full.outputs, full.D_dot, strict=True)
+                              if not d.any()])
     w = np.geomspace(1.0, 1.0e4, 2000)
-    ours = timed(lambda: mv.frequency_response(ss, list(ss.inputs), proper, w).H, repeat)
+    ours = timed(lambda: mv.frequency_response(ss, list(ss.inputs), list(ss.outputs), w).H,
+                 repeat)
     sys_c = ss.to_control()
     base = timed(lambda: control.frequency_response(sys_c, w).complex, repeat)
-    return row("FRF, all inputs to all outputs, 2,000 frequencies", ours,
+    return row(f"FRF of the {_label(car)}, all {len(ss.inputs)} inputs to all "
+               f"{len(ss.outputs)} outputs, 2,000 frequencies", ours,
                "control.frequency_response", base, rel_error(ours[3], base[3]))
 
 
-def case_frf_variants(car, n_variants, repeat):
-    from dataclasses import replace
+def _variant_values(car, names, n, seed):
+    rng = np.random.default_rng(seed)
+    base = car.parameters() if hasattr(car, "spec") else car.params.to_dict(resolved=True)
+    return {k: base[k] * rng.uniform(0.8, 1.2, n) for k in names}
 
+
+def _scatter_names(car, kinds):
+    """The half-car's names, or a vehicle's every parameter of these stems."""
+    if not hasattr(car, "spec"):
+        return kinds["half-car"]
+    return [n for n in car.varied() if car.spec.info[n].stem in kinds["stems"]]
+
+
+FRF_SCATTER = {"half-car": ["k_P", "c_P", "m_P", "k_F", "k_R", "k_WF", "k_WR", "m_V", "J"],
+               "stems": ("k", "c", "mass", "pitch_inertia")}
+MODES_SCATTER = {"half-car": ["k_P", "m_P", "k_F", "k_R", "k_WF", "k_WR", "k_M", "m_V", "J",
+                              "m_F", "m_R"], "stems": ("k", "mass", "pitch_inertia",
+                                                       "roll_inertia")}
+
+
+def case_frf_variants(car, n_variants, repeat):
     import control
 
-    from mixervib import HalfCar
     from mixervib.linear.batch import batched_frf, stacked_matrices, state_matrices
 
-    rng = np.random.default_rng(3)
-    names = ["k_P", "c_P", "m_P", "k_F", "k_R", "k_WF", "k_WR", "m_V", "J"]
-    values = {k: getattr(car.params, k) * rng.uniform(0.8, 1.2, n_variants) for k in names}
+    values = _variant_values(car, _scatter_names(car, FRF_SCATTER), n_variants, 3)
     so = car.model
-    inputs = [so.inputs.index("road_front")]
+    first = car.tyres()[0].input
+    inputs = [so.inputs.index(first)]
     out = np.array([so.outputs.index("seat_acc")])
     w = np.geomspace(1.0, 2000.0, 500)
 
@@ -182,14 +215,14 @@ def case_frf_variants(car, n_variants, repeat):
         return batched_frf(*state_matrices(mats, inputs, out), w)[:, 0, 0, :]
 
     ours = timed(ours_fn, repeat)
-    systems = [HalfCar(replace(car.params, **{k: float(v[i]) for k, v in values.items()}))
-               .state_space().select(inputs=["road_front"], outputs=["seat_acc"]).to_control()
+    systems = [car.with_values({k: float(v[i]) for k, v in values.items()})
+               .state_space().select(inputs=[first], outputs=["seat_acc"]).to_control()
                for i in range(n_variants)]
     base = timed(lambda: np.array([np.ravel(control.frequency_response(s, w).complex)
                                    for s in systems]), 1)
-    return row(f"FRF of {n_variants:,} variants, 500 frequencies, seat output (assembly "
-               "included in ours)", ours, "loop of control.frequency_response", base,
-               rel_error(ours[3], base[3]))
+    return row(f"FRF of {n_variants:,} {_label(car)} variants ({len(values)} parameters), 500 "
+               "frequencies, seat output (assembly included in ours)", ours,
+               "loop of control.frequency_response", base, rel_error(ours[3], base[3]))
 
 
 def case_modes_variants(car, n_variants, repeat):
@@ -197,16 +230,14 @@ def case_modes_variants(car, n_variants, repeat):
 
     from mixervib.linear.batch import batched_modes, stacked_matrices
 
-    rng = np.random.default_rng(4)
-    names = ["k_P", "m_P", "k_F", "k_R", "k_WF", "k_WR", "k_M", "m_V", "J", "m_F", "m_R"]
-    values = {k: getattr(car.params, k) * rng.uniform(0.8, 1.2, n_variants) for k in names}
+    values = _variant_values(car, _scatter_names(car, MODES_SCATTER), n_variants, 4)
     mats = stacked_matrices(car, values)
     M, K = mats["M"], mats["K"]
     ours = timed(lambda: batched_modes(M, K), repeat)
     base = timed(lambda: np.array([np.sqrt(linalg.eigh(K[i], M[i], eigvals_only=True))
                                    for i in range(n_variants)]), 1)
-    return row(f"modes of {n_variants:,} variants", ours, "loop of scipy.linalg.eigh(K, M)",
-               base, rel_error(ours[3], base[3]))
+    return row(f"modes of {n_variants:,} {_label(car)} variants ({M.shape[1]} DOFs)", ours,
+               "loop of scipy.linalg.eigh(K, M)", base, rel_error(ours[3], base[3]))
 
 
 STREAM_SCRIPT = """
@@ -391,6 +422,19 @@ def case_study_dask(tmp_dir, study, what):
             "dask_cases_per_s": study.n_cases / t_dask}
 
 
+def _vehicle_cases(name, args, roofs):
+    """The fast paths on a shipped mixer, against the same baselines as the half-car."""
+    from mixervib.vehicles import load_vehicle
+
+    car = load_vehicle(name)
+    return [("time, passive", lambda: case_time_passive(car, args.steps, args.repeat, roofs)),
+            ("time, IFF", lambda: case_time_iff(car, args.steps, args.repeat, roofs)),
+            ("FRF", lambda: case_frf(car, args.repeat)),
+            ("FRF of variants", lambda: case_frf_variants(car, args.variants, args.repeat)),
+            ("modes of variants", lambda: case_modes_variants(car, args.mode_variants,
+                                                              args.repeat))]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="out/bench.json")
@@ -423,6 +467,8 @@ def main(argv=None) -> int:
         ("FRF of variants", lambda: case_frf_variants(car, args.variants, args.repeat)),
         ("modes of variants", lambda: case_modes_variants(car, args.mode_variants,
                                                           args.repeat)),
+        *[(f"{name}: {what}", make) for name in ("mixer-8x4", "mixer-6x4-3d")
+          for what, make in _vehicle_cases(name, args, roofs)],
         ("import", case_import),
         ("streamed record", lambda: case_stream(10 * args.steps)),
         ("study throughput", lambda: case_study_throughput(args.repeat)),

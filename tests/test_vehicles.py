@@ -202,6 +202,22 @@ def test_batched_matrices_of_a_vehicle_equal_one_by_one():
             assert _rel(a[key][i], getattr(vi.model, key)) < 1e-13, key
 
 
+def test_batched_modes_of_a_large_vehicle_take_lapack_and_agree():
+    """17 DOFs, above the Jacobi kernel's size: the stacked LAPACK path against a loop of
+    scipy's generalised eigh."""
+    from mixervib.linear.batch import JACOBI_MAX_N, batched_modes, stacked_matrices
+
+    v = load_vehicle("mixer-6x4-3d")
+    assert len(v.dofs) > JACOBI_MAX_N
+    rng = np.random.default_rng(5)
+    a = stacked_matrices(v, {"cab.mass": rng.uniform(700, 1100, 20),
+                             "steer.spring.k": rng.uniform(3e5, 5e5, 20)})
+    got = batched_modes(a["M"], a["K"])
+    for i in range(20):
+        ref = np.sqrt(linalg.eigh(a["K"][i], a["M"][i], eigvals_only=True))
+        assert _rel(got[i], ref) < 1e-12
+
+
 # --- the reader's one-line errors ----------------------------------------------------
 
 BASE = shipped_text("typical-halfcar")

@@ -19,6 +19,10 @@ from mixervib.linear.residues import Residues
 
 JACOBI_TOL = np.finfo(float).eps  # |s_pq| <= eps sqrt(|s_pp s_qq|): relative accuracy
 JACOBI_MAX_SWEEPS = 30  # 6 x 6 half-car matrices converge in 5 or 6
+JACOBI_MAX_N = 10
+"""Above this size the stacked LAPACK solver (``numpy.linalg.eigvalsh``) is faster than
+the Jacobi kernel (measured: 1.5 against 3.0 us a matrix at 6 x 6, even at 10 x 10, 37.6
+against 17.5 us at 17 x 17, one core)."""
 
 
 def stacked_matrices(car, values: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -74,15 +78,18 @@ def batched_modes(M: np.ndarray, K: np.ndarray) -> np.ndarray:
 
 def _symmetric_eigvals(K: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Ascending eigenvalues of diag(d) K diag(d) for each variant: the Jacobi kernel
-    (compiled, or its numpy twin, LAPACK), with LAPACK (``numpy.linalg.eigvalsh``) for the
-    variants Jacobi does not converge on; NaN for a variant with a non-finite entry."""
+    (compiled, or its numpy twin) up to :data:`JACOBI_MAX_N` DOFs, stacked LAPACK
+    (``numpy.linalg.eigvalsh``) above it and for the variants Jacobi does not converge
+    on; NaN for a variant with a non-finite entry."""
 
     K = np.ascontiguousarray(K, dtype=float)
     d = np.ascontiguousarray(d, dtype=float)
     finite = np.isfinite(K).all(axis=(1, 2)) & np.isfinite(d).all(axis=1)
     lam = np.full(d.shape, np.nan)  # a variant with a non-finite entry has no spectrum
     converged = np.ones(d.shape[0], dtype=np.bool_)
-    if finite.all():
+    if d.shape[1] > JACOBI_MAX_N:
+        converged[:] = False  # all by LAPACK, below
+    elif finite.all():
         kernels.symmetric_eigvals(K, d, JACOBI_TOL, JACOBI_MAX_SWEEPS, lam, converged)
     elif finite.any():
         part, conv = np.empty((int(finite.sum()), d.shape[1])), np.empty(int(finite.sum()),

@@ -192,7 +192,8 @@ class StateSpace(Result):
         if bad:
             raise SignalNameError(
                 f"{what}: outputs {', '.join(bad)} need the road's velocity (tyre damping); "
-                "select other outputs or set c_WF = c_WR = 0"
+                "select other outputs or set the tyres' damping to 0 (c_WF = c_WR = 0 on the "
+                "half-car)"
             )
 
     def to_control(self):

@@ -59,6 +59,7 @@ class TruckLayout:
     body_dofs: tuple[str, str] = ("body_bounce", "body_pitch")
     engine_dof: str = "engine"
     name: str = "half-car"
+    blocks_for_thin_leaves: bool = False  # a vehicle's soft springs: blocks (truck.py)
 
     @property
     def front_x_m(self) -> float:
@@ -104,7 +105,7 @@ def vehicle_layout(car) -> TruckLayout:
             (float(car.spec.values[k.x_param]) - x0, float(car.spec.values[f"{k.name}.k"]))
             for k in spec.links if k.part == cab.name and k.type == "link"),
             cab.dofs(False)[:2], cg[cab.name] - x0),
-        body.dofs(False)[:2], engine.dofs(False)[0], spec.name)
+        body.dofs(False)[:2], engine.dofs(False)[0], spec.name, True)
 
 
 def _centres(car) -> dict[str, float]:

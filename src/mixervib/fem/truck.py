@@ -10,10 +10,11 @@ from the body's centre of gravity G, z up from the ground:
 - axles: steel blocks carrying m_F, m_R;
 - leaf springs: one steel leaf per axle, loaded at mid-span by the axle through a pad
   and hung from the chassis rail at its ends by bonded hangers, its thickness sized so
-  that a beam clamped at both ends has the preset's k_F, k_R (192 E I / l^3); a spring
-  whose leaf would be thinner than ``min_leaf_thickness_m`` (a real truck's soft multi-
-  leaf pack as one leaf: millimetres thin, and a mesh of millions of elements) is an
-  elastic block of its stiffness instead, and its stress is not a leaf's;
+  that a beam clamped at both ends has the preset's k_F, k_R (192 E I / l^3); on a
+  vehicle file, a spring whose leaf would be thinner than ``min_leaf_thickness_m`` (a
+  real truck's soft multi-leaf pack as one leaf: millimetres thin, and a mesh of millions
+  of elements) is an elastic block of its stiffness instead, and its stress is not a
+  leaf's (the half-car presets keep their leaves);
 - chassis rail, cab (walls and floor), drum: the body. The drum (shell and concrete)
   is stiff (ten times steel's modulus) and carries m_C plus its shell; the rail's
   density makes up m_V, and the drum sits where the body's centre of gravity falls at G;
@@ -68,7 +69,7 @@ class TruckFEParams:
     drum_length_m: float = 4.0
     drum_height_m: float = 1.6
     mesh_size_m: float = 0.1
-    min_leaf_thickness_m: float = 0.03  # a softer spring is an elastic block
+    min_leaf_thickness_m: float = 0.03  # a vehicle's softer spring is an elastic block
 
 
 def fe_params_from_toml(text: str, source: str) -> TruckFEParams:
@@ -164,7 +165,7 @@ def _running_gear(L: TruckLayout, f: TruckFEParams):
         area_t = f.tyre_length_m * b
         boxes.append(_block(f"{side} tyre", x_a - f.tyre_length_m / 2, x_a + f.tyre_length_m / 2,
                             0.0, z_axle, None, k_t * f.tyre_height_m / area_t, 0.0, b))
-        if t < f.min_leaf_thickness_m:  # an elastic block, added once the rail's height is known
+        if L.blocks_for_thin_leaves and t < f.min_leaf_thickness_m:  # a block, added below
             boxes.append(_block(f"{side} axle", x_a - f.axle_length_m / 2,
                                 x_a + f.axle_length_m / 2, z_axle, z_pad, m_u, STEEL.E,
                                 STEEL.nu, b))

@@ -52,3 +52,32 @@ def test_the_seat_study_example_runs_whole(tmp_path):
     assert summary["status_counts"] == {"ok": study.n_cases}
     r = read_results(tmp_path / "seat.parquet")
     assert 0 < sum(r["feasible"]) < study.n_cases  # the constraints bite somewhere
+
+
+def test_the_worked_example_vehicle_file(recwarn):
+    """examples/mixer-4x2.toml, the worked example of docs/vehicles.md: reads without a
+    warning, its axle loads follow from a force and moment balance on the frame by hand,
+    and every command its header shows runs."""
+    import pytest
+
+    from mixervib.cli import main
+    from mixervib.lumped.halfcar import G_STANDARD
+    from mixervib.vehicles import load_vehicle
+
+    path = str(EXAMPLES / "mixer-4x2.toml")
+    v = load_vehicle(path)
+    assert not [w for w in recwarn if "implausible" in str(w.message).lower()]
+    vals, g = v.spec.values, G_STANDARD
+    sprung = [(vals[f"{p}.mass"], vals[f"{p}.x"]) for p in ("engine", "cab", "seat", "body")]
+    sprung.append((vals["body.payload.load_cases.full"], vals["body.payload.x"]))
+    W = sum(m for m, _ in sprung) * g
+    x_g = sum(m * x for m, x in sprung) * g / W
+    xs, xd = vals["steer.x"], vals["drive.x"]
+    steer = W * (x_g - xd) / (xs - xd) + vals["steer.mass"] * g
+    loads = {a["part"]: a["load_n"] for a in v.static().to_dict()["axles"]}
+    assert loads["steer"] == pytest.approx(steer, rel=1e-9)
+    assert loads["steer"] + loads["drive"] == pytest.approx(v.total_mass * g, rel=1e-12)
+    for argv in (["static"], ["modes", "--load-case", "empty"],
+                 ["ride", "--road-class", "C", "--speed", "50"],
+                 ["iff", "--leg", "seat", "--gain", "25"]):
+        assert main([*argv, "--vehicle", path, "--json"]) == 0, argv

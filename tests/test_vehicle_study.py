@@ -183,3 +183,23 @@ def test_the_mixer_study_example_sweeps_and_names_its_vehicle(tmp_path):
     r = read_results(out)
     assert {"seat.suspension.c", "cab.rear_mount.k", "a_w_x_rms"} <= set(r)
     assert all(v > 0 for v in r["a_w_x_rms"]) and all(v is None for v in r["a_w_y_rms"])
+
+
+def test_sweep_vehicle_option_replaces_the_study_s_truck(tmp_path, capsys):
+    """sweep --vehicle: the study on another vehicle (its dotted names must be that
+    vehicle's: a half-car study on a mixer is one line, exit 2, nothing written)."""
+    from pathlib import Path
+
+    from mixervib.cli import main
+    from mixervib.study.spec import read_study
+
+    examples = Path(__file__).parent.parent / "examples"
+    study = read_study(examples / "study-mixer-cab.toml", vehicle="mixer-8x4")
+    assert study.vehicle == "mixer-8x4" and study.preset is None
+    assert study.digest() != read_study(examples / "study-mixer-cab.toml").digest()
+    out = tmp_path / "r.parquet"
+    assert main(["sweep", str(examples / "study-seat.toml"), "--vehicle", "mixer-6x4", "-o",
+                 str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "parameters.k_P: unknown parameter" in err
+    assert not out.exists()

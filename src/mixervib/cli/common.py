@@ -78,7 +78,7 @@ def _override(text: str) -> tuple[str, float]:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def _vehicle_source(text: str) -> str:
+def vehicle_source(text: str) -> str:
     from mixervib.errors import suggest
     from mixervib.files import check_input_file
     from mixervib.vehicles.catalogue import SHIPPED
@@ -99,7 +99,7 @@ def _vehicle_source(text: str) -> str:
 def model_options(p, concrete: bool = True):
     """--vehicle or --preset/--params, --set (and --load-case, --concrete-kg): which truck
     a command analyses."""
-    p.add_argument("--vehicle", type=_vehicle_source, default=None, metavar="NAME|FILE",
+    p.add_argument("--vehicle", type=vehicle_source, default=None, metavar="NAME|FILE",
                    help="a shipped vehicle (mixervib vehicles lists them: mixer-6x4, "
                         "mixer-8x4, mixer-6x4-3d, paper-halfcar, typical-halfcar) or a vehicle "
                         "file (.toml) [default: none, the half-car of --preset]")

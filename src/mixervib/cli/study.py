@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import sys
 
-from mixervib.cli.common import emit, wrote
+from mixervib.cli.common import emit, vehicle_source, wrote
 from mixervib.cli.options import flag, in_file, number, out_dir, out_file
 
 
 def _study(args):
     from mixervib.study.spec import read_study
 
-    return read_study(args.study)
+    return read_study(args.study, vehicle=getattr(args, "vehicle", None))
 
 
 def _truck(study) -> dict:
@@ -65,6 +65,13 @@ def cmd_sweep_report(args):
          f"{summary['feasible_cases']} feasible")
 
 
+def _vehicle_option(p):
+    p.add_argument("--vehicle", type=vehicle_source, default=None, metavar="NAME|FILE",
+                   help="run the study on this vehicle instead of the truck its [study] names "
+                        "(a shipped name or a vehicle file; its parameters by dotted name) "
+                        "[default: the study's]")
+
+
 def register(add):
     """Register the three commands through ``add(name, func, help, model=False)``."""
     p = add("sweep", cmd_sweep, "evaluate every case of a study (TOML) into a Parquet file, "
@@ -80,10 +87,12 @@ def register(add):
            "processes", metavar="N")
     flag(p, "--resume", help="finish an interrupted run: evaluate the missing chunks only")
     flag(p, "--quiet", help="no progress bar")
+    _vehicle_option(p)
     p = add("optimise", cmd_optimise, "minimise one metric (mean, quantile or max over the "
             "scatter) subject to the study's constraints", model=False)
     in_file(p, "study", metavar="STUDY.toml", help="the study file, with an [optimise] table")
     flag(p, "--quiet", help="no progress line")
+    _vehicle_option(p)
     p = add("sweep-report", cmd_sweep_report, "plots and an HTML page of a sweep's results: "
             "metric against each parameter, sensitivity, feasible region", model=False)
     in_file(p, "results", metavar="RESULTS.parquet", help="a sweep's results")

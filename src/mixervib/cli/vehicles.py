@@ -6,10 +6,10 @@ import sys
 
 from mixervib.cli.common import (
     _override,
-    _vehicle_source,
     emit,
     json_option,
     load_model,
+    vehicle_source,
     wrote,
 )
 from mixervib.cli.options import flag, out_file
@@ -82,7 +82,7 @@ def register(add, sub):
                          description="a vehicle's parts and numbers; --toml for the "
                                      "editable, commented file")
     q.set_defaults(func=cmd_vehicle_show, preset=None, params=None, concrete_kg=None)
-    q.add_argument("name", metavar="NAME|FILE", type=_vehicle_source,
+    q.add_argument("name", metavar="NAME|FILE", type=vehicle_source,
                    help="a shipped vehicle (mixervib vehicles lists them) or a vehicle file")
     q.add_argument("--set", dest="overrides", action="append", type=_override, default=[],
                    metavar="NAME=VALUE", help="change one number (dotted name, SI) "

@@ -131,15 +131,22 @@ def _unknown(table: dict, allowed, where: str):
                              f"{', '.join(allowed)}")
 
 
-def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None) -> Study:
-    """A :class:`Study` from TOML text, or one :class:`StudyError` line."""
+def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None, *,
+                vehicle: str | None = None) -> Study:
+    """A :class:`Study` from TOML text, or one :class:`StudyError` line. ``vehicle`` (a
+    shipped name, or a path from the working directory) replaces the truck the file
+    names."""
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{source} is not valid TOML: {exc}") from None
     _unknown(doc, ("study", "sampling", "parameters", "analyses", "ride", "constraints",
                    "optimise"), source)
-    truck, load_cases, chunk, seed = _study_table(_table(doc, "study"), base_dir)
+    st = _table(doc, "study")
+    if vehicle is not None:
+        st = {k: v for k, v in st.items() if k not in ("preset", "params")}
+        st["vehicle"] = vehicle if vehicle in SHIPPED else str(Path(vehicle).resolve())
+    truck, load_cases, chunk, seed = _study_table(st, base_dir)
     spec = truck["spec"]
     method, n = _sampling_table(_table(doc, "sampling"))
     known = tuple(SPEC_BY_NAME if spec is None else spec.values) + tuple(CONTROL_PARAMETERS)
@@ -372,8 +379,10 @@ def _check_optimise(spec, opt: dict, columns, known) -> dict:
             "maxiter": maxiter}
 
 
-def read_study(path: str | Path) -> Study:
-    """Read and check a study file (one :class:`StudyError` line on any problem)."""
+def read_study(path: str | Path, *, vehicle: str | None = None) -> Study:
+    """Read and check a study file (one :class:`StudyError` line on any problem);
+    ``vehicle`` replaces the truck it names (see :func:`parse_study`)."""
 
     p = Path(path)
-    return parse_study(read_text_file(p, "study file", StudyError), str(p), p.parent)
+    return parse_study(read_text_file(p, "study file", StudyError), str(p), p.parent,
+                       vehicle=vehicle)

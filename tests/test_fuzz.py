@@ -45,11 +45,13 @@ def _reached(*_a, **_k):
 
 
 HEAVY = ["mixervib.report.write_report", "mixervib.demo.run_demo",
+         "mixervib.report.vehicle_report.write_vehicle_report",
          "mixervib.verification.run_verification", "mixervib.fem.truck.truck_mesh",
          "mixervib.fem.elasticity.assemble", "mixervib.study.runner.sweep",
          "mixervib.study.optimise.optimise", "mixervib.study.report._figures",
          "mixervib.paper.calibrate.calibrate_paper"]
 LIMITS = {"mixervib.linear.time.MAX_STEPS": 50_000,
+          "mixervib.vehicles.nonlinear.NONLINEAR_MAX_STEPS": 20_000,
           "mixervib.excitation.road.MAX_SAMPLES": 50_000}
 
 

@@ -182,36 +182,76 @@ def cmd_fig5(args):
 def cmd_simulate(args):
     from mixervib.excitation.events import excitation
     from mixervib.linear.modal import modes
-    from mixervib.linear.time import simulate, time_grid
+    from mixervib.linear.time import time_grid
+    from mixervib.vehicles.nonlinear import check_nonlinear_steps, parse_elements
 
+    elements = parse_elements(args.nonlinear)
     t = time_grid(args.duration, args.dt)
     model = load_model(args)
-    ss = _checked_signals(model.car, [args.input], [args.output])
+    loads = _tyre_loads(model.car)
+    _checked_signals(model.car, [args.input], [] if args.output in loads else [args.output])
+    if elements or args.output in loads:
+        check_nonlinear_steps(t.size)
     natural = float(modes(model.car).omega_rad_s[0]) if args.signal == "sine" else None
     ex = excitation(args.signal, args.input, amplitude=args.amplitude, speed_kmh=args.speed,
                     length_m=args.bump_length, omega_rad_s=args.omega,
                     natural_omega_rad_s=natural)
-    tr = simulate(ss, t, {args.input: ex.signal}, outputs=args.output,
-                  speed_m_s=ex.speed_m_s, hold=ex.hold)
+    tr = _run_simulation(model.car, t, {args.input: ex.signal}, args.output, ex, elements,
+                         loads)
     ts = tr.settling_time(args.output, reference=ex.reference) if ex.reference else None
     if ex.reference and ts is None:
-        import warnings
-
-        from mixervib.errors import ImplausibleParameterWarning
-
-        warnings.warn(f"{args.output} has not settled within --duration {args.duration:g} s; "
-                      "give a longer duration", ImplausibleParameterWarning, stacklevel=1)
+        _warn(f"{args.output} has not settled within --duration {args.duration:g} s; "
+              "give a longer duration")
     payload = tr.to_dict()
     payload.update(settling_time_s=ts, signal=args.signal, input=args.input,
-                   excitation=ex.description,
+                   excitation=ex.description, nonlinear=list(elements),
                    speed_kmh=None if ex.speed_m_s is None else ex.speed_m_s * 3.6)
+    if elements:
+        payload["stop_impacts"] = {}  # the vehicle files have no stops yet (issue 15)
     payload["plot"] = (save_plot(tr.plot(title=f"{args.signal} on {args.input}"), args.plot)
                        if args.plot else None)
     y = tr.y[0]
     text = (f"{ex.description} -> {args.output} ({tr.output_units[0]}): min {y.min():.4g}, "
             f"max {y.max():.4g}, final {y[-1]:.4g}; settling time "
             f"{'n/a' if ts is None else f'{ts:.4g} s'}")
+    if elements:
+        off = ", ".join(f"{k.removeprefix('road_')} {v:.4g} s" for k, v in
+                        tr.lift_off_s.items())
+        text += f"\n{'+'.join(elements)}: time off the ground: {off}"
     emit(args, payload, text, model)
+
+
+def _tyre_loads(car) -> list[str]:
+    from mixervib.vehicles.nonlinear import tyre_load_name
+
+    return [tyre_load_name(ty.input) for ty in car.tyres()]
+
+
+def _warn(text: str):
+    import warnings
+
+    from mixervib.errors import ImplausibleParameterWarning
+
+    warnings.warn(text, ImplausibleParameterWarning, stacklevel=2)
+
+
+def _run_simulation(car, t, inputs, output, ex, elements, loads):
+    """The linear engine, or (a tyre's load asked, or nonlinear elements) the switched one;
+    on the linear route a warning where a tyre's total load would go negative."""
+    from mixervib.linear.time import simulate
+    from mixervib.vehicles.nonlinear import lift_off_warning, simulate_nonlinear
+
+    if elements or output in loads:
+        tr = simulate_nonlinear(car, t, inputs, output, speed_m_s=ex.speed_m_s,
+                                elements=elements)
+    else:
+        tr = simulate(car.state_space(), t, inputs, outputs=output, speed_m_s=ex.speed_m_s,
+                      hold=ex.hold)
+    if not elements:
+        warning = lift_off_warning(car, t, inputs, speed_m_s=ex.speed_m_s, hold=ex.hold)
+        if warning:
+            _warn(warning)
+    return tr
 
 
 def cmd_equations(args):
@@ -330,4 +370,9 @@ def _simulate_parser(add):
            default_text="0.5 (bump, pothole), 3.7 (hump)", help="length of the road event")
     number(p, "--omega", unit="rad/s", default=None, lo=0.0, hi=1.0e6, lo_open=True,
            default_text="the first natural frequency", help="sine frequency")
+    p.add_argument("--nonlinear", default="none", metavar="none|all|LIST",
+                   help="nonlinear elements: none (the linear model), all, or a comma list "
+                        "of lift-off, stops, dampers, friction, saturation (built so far: "
+                        "lift-off; the others are refused by name); first-order hold "
+                        "[default: none]")
     plot_option(p, "the time history")

@@ -1,0 +1,168 @@
+"""The nonlinear time response of any vehicle: its tyres may lift off.
+
+Each tyre is a contact of :mod:`mixervib.linear.switched`: its total load is its static
+load (from the vehicle's equilibrium under gravity) plus the linear tyre's dynamic force,
+never negative; while it is off the ground the axle flies. The linear model is the exact
+limit: with no tyre off the response is the linear engine's.
+
+Elements named in ``simulate --nonlinear`` (issue 15) that are not built yet (bump stops,
+asymmetric dampers, leaf friction, actuator saturation) are refused by name, never
+silently ignored.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mixervib.errors import AnalysisInputError, suggest
+from mixervib.linear.engine import first_order
+from mixervib.linear.switched import Contact, simulate_switched
+from mixervib.linear.time import (
+    TimeResponse,
+    _checked_grid,
+    _initial_state,
+    _names,
+    assemble_inputs,
+)
+
+NONLINEAR_MAX_STEPS = 1_000_000
+"""The switched integrator steps in Python (about 25 us a step): a limit that keeps a run
+within about half a minute."""
+ELEMENTS = ("lift-off", "stops", "dampers", "friction", "saturation")
+"""The nonlinear elements of issue 15, in the order of the command line's list."""
+BUILT = ("lift-off",)
+
+
+def parse_elements(text: str) -> tuple[str, ...]:
+    """``none``, ``all`` or a comma list of :data:`ELEMENTS` as the elements to use, or one
+    line naming what is not accepted (or not built yet)."""
+    t = str(text).strip()
+    if t == "none":
+        return ()
+    names = list(ELEMENTS) if t == "all" else [s.strip() for s in t.split(",") if s.strip()]
+    for n in names:
+        if n not in ELEMENTS:
+            raise AnalysisInputError(f"--nonlinear {text!r}: {n!r} is unknown"
+                                     f"{suggest(n, ELEMENTS)}; accepted: none, all, or a list "
+                                     f"of {', '.join(ELEMENTS)}")
+    missing = [n for n in names if n not in BUILT]
+    if missing:
+        raise AnalysisInputError(f"--nonlinear {text}: {', '.join(missing)} not built yet "
+                                 f"(issue 15 in progress); accepted now: none, "
+                                 f"{', '.join(BUILT)}")
+    return tuple(names)
+
+
+def check_nonlinear_steps(n_samples: int) -> None:
+    if n_samples - 1 > NONLINEAR_MAX_STEPS:
+        raise AnalysisInputError(f"duration / dt = {n_samples - 1} steps; accepted with "
+                                 f"--nonlinear or a tyre load output: at most "
+                                 f"{NONLINEAR_MAX_STEPS} steps")
+
+
+def lift_off_warning(car, t, inputs: Mapping, *, speed_m_s=None, hold="foh") -> str | None:
+    """A sentence when the linear model's total load of a tyre (static plus dynamic) goes
+    negative on these inputs: the linear tyre pulls its axle down, a real one lifts off."""
+    from mixervib.linear.time import simulate
+
+    forces = [f"{ty.input.removeprefix('road_')}_tyre_force" for ty in car.tyres()]
+    static = {r["input"]: r["load_n"] for r in car.static().to_dict()["tyres"]}
+    tr = simulate(car.state_space(), t, inputs, outputs=forces, speed_m_s=speed_m_s,
+                  hold=hold)
+    worst = []
+    for ty, f in zip(car.tyres(), tr.y, strict=True):
+        total = static[ty.input] + f
+        k = int(np.argmin(total))
+        if total[k] < 0:
+            worst.append(f"{ty.input.removeprefix('road_')} ({total[k]:.4g} N at "
+                         f"{t[k]:.4g} s)")
+    if not worst:
+        return None
+    return (f"the linear model's tyre load goes negative: {', '.join(worst)}; a real tyre "
+            "would lift off (--nonlinear lift-off lets it)")
+
+
+def tyre_load_name(tyre_input: str) -> str:
+    """``road_front`` -> ``front_tyre_load``: each tyre's total load output, N."""
+    return f"{tyre_input.removeprefix('road_')}_tyre_load"
+
+
+def tyre_contacts(car):
+    """The first-order model with one force input per tyre, and the tyres as contacts."""
+    model = car.model
+    m, n_dof = len(model.inputs), len(model.dofs)
+    static = {t["input"]: t["load_n"] for t in car.static().to_dict()["tyres"]}
+    rows, cols = [], []
+    for t in car.tyres():
+        rows.append(model.outputs.index(f"{t.input.removeprefix('road_')}_tyre_force"))
+        cols.append(model.inputs.index(t.input))
+    k = np.array([model.Y0[r, c] for r, c in zip(rows, cols, strict=True)])
+    d = -(model.Yq[rows].T / k)  # (dofs, tyres): where each tyre's force acts
+    zero = np.zeros((n_dof, len(rows)))
+    fo = first_order(model.M, model.C, model.K, np.hstack([model.F0, d]),
+                     np.hstack([model.F1, zero]), model.Yq, model.Yv, model.Ya,
+                     np.hstack([model.Y0, np.zeros((model.Y0.shape[0], len(rows)))]),
+                     np.hstack([model.Y1, np.zeros((model.Y1.shape[0], len(rows)))]))
+    E = fo.B[:n_dof, :m]  # q' = x2 + E u
+    contacts = []
+    for j, (t, r) in enumerate(zip(car.tyres(), rows, strict=True)):
+        spring = np.concatenate([model.Yq[r], np.zeros(n_dof), model.Y0[r], np.zeros(m),
+                                 [static[t.input]]])
+        force = spring + np.concatenate([np.zeros(n_dof), model.Yv[r], model.Yv[r] @ E,
+                                         model.Y1[r], [0.0]])
+        contacts.append(Contact(t.input, spring, force, fo.B[:, m + j], fo.D[:, m + j]))
+    return fo, contacts
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class NonlinearResponse(TimeResponse):
+    """A :class:`~mixervib.linear.time.TimeResponse` with each tyre's time off the ground
+    (s, by its input) and the events (time s, tyre, "open" | "close")."""
+
+    lift_off_s: dict = field(default_factory=dict)
+    events: tuple = ()
+
+    def to_dict(self) -> dict:
+        return {**super().to_dict(), "lift_off_s": dict(self.lift_off_s),
+                "events": [{"t_s": t, "tyre": n, "event": "lift-off" if e == "open"
+                            else "touchdown"} for t, n, e in self.events]}
+
+
+def simulate_nonlinear(car, t_s, inputs: Mapping, outputs: str | Sequence[str] | None = None,
+                       *, speed_m_s: float | None = None,
+                       elements: Sequence[str] = ("lift-off",)) -> NonlinearResponse:
+    """The response of ``car`` with its tyres able to lift off (first-order hold of the
+    inputs, from rest; ``elements=()``: the linear model). The outputs may include each
+    tyre's total load (:func:`tyre_load_name`, N, static load included); the result's
+    ``lift_off_s`` gives each tyre's time off the ground and ``events`` every lift-off and
+    touchdown."""
+    unknown = [e for e in elements if e not in BUILT]
+    if unknown:
+        raise AnalysisInputError(f"elements {unknown}: not built yet; accepted: "
+                                 f"{', '.join(BUILT)}")
+    ss = car.state_space()
+    t, dt = _checked_grid(t_s)
+    loads = [tyre_load_name(ty.input) for ty in car.tyres()]
+    names = list(ss.outputs) + loads if outputs is None else _names(outputs)
+    for o in names:
+        if o not in ss.outputs and o not in loads:
+            raise AnalysisInputError(f"output {o!r} is unknown"
+                                     f"{suggest(o, ss.outputs + tuple(loads))}")
+    u = assemble_inputs(ss, t, inputs, speed_m_s)
+    fo, contacts = tyre_contacts(car)
+    m = u.shape[0]
+    Bw = np.hstack([fo.B[:, :m], np.zeros((fo.B.shape[0], m + 1))])
+    Dw = np.hstack([fo.D[:, :m], fo.D_dot[:, :m], np.zeros((fo.D.shape[0], 1))])
+    res = simulate_switched(fo.A, Bw, fo.C, Dw, contacts, u, dt,
+                            _initial_state(ss, None, None, u), np.gradient(u, dt, axis=1),
+                            switching=bool(elements))
+    rows = [res.forces[loads.index(o)] if o in loads else res.y[list(ss.outputs).index(o)]
+            for o in names]
+    units = tuple("N" if o in loads else ss.output_units[ss.output_index(o)] for o in names)
+    return NonlinearResponse(t, np.array(rows), tuple(names), units, u, tuple(ss.inputs),
+                             lift_off_s={ty.input: float(s) for ty, s in
+                                         zip(car.tyres(), res.open_s, strict=True)},
+                             events=tuple(res.events))

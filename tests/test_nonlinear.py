@@ -1,0 +1,121 @@
+"""Tyre lift-off (issue 15, first element): the switched integrator against the linear
+engine where no tyre leaves the ground, and against an independent Radau solution of the
+equations of motion with the unilateral tyre force written out here (its stiffness and
+damping from the vehicle file, not from the model's output maps)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import mixervib as mv
+from mixervib.errors import AnalysisInputError
+from mixervib.linear import signals
+from mixervib.linear.time import assemble_inputs, time_grid
+from mixervib.vehicles import load_vehicle
+from mixervib.vehicles.nonlinear import parse_elements, simulate_nonlinear, tyre_load_name
+
+
+def _bump(h):
+    return {"road": signals.bump(h, 0.5, 10.0)}
+
+
+@pytest.mark.parametrize("name", ["typical-halfcar", "mixer-6x4", "mixer-6x4-3d"])
+def test_no_tyre_off_the_ground_is_the_linear_engine(name):
+    car = load_vehicle(name)
+    t = time_grid(1.5, 1e-3)
+    outs = ["seat_acc", "seat_disp"] + [f"{ty.input[5:]}_tyre_force" for ty in car.tyres()]
+    lin = mv.simulate(car, t, _bump(0.005), outputs=outs, speed_m_s=10.0, hold="foh")
+    for elements in (("lift-off",), ()):
+        nl = simulate_nonlinear(car, t, _bump(0.005), outs, speed_m_s=10.0,
+                                elements=elements)
+        assert not nl.events and all(v == 0.0 for v in nl.lift_off_s.values())
+        scale = np.abs(lin.y).max(axis=1, keepdims=True)
+        assert np.max(np.abs(nl.y - lin.y) / scale) < 1e-9
+
+
+def _radau(car, t, u):
+    """M q'' + C q' + K q = F0 u + F1 u' + sum d (F_actual - F_linear) for each tyre, with
+    F_actual = max(0, P + k (u - z) + c (u' - z')) while P + k (u - z) > 0, else 0."""
+    m = car.model
+    Minv = np.linalg.inv(m.M)
+    n = m.M.shape[0]
+    P = {r["input"]: r["load_n"] for r in car.static().to_dict()["tyres"]}
+    tyres = [(m.inputs.index(k.input), m.dofs.index(k.part), car.spec.values[f"{k.name}.k"],
+              car.spec.values.get(f"{k.name}.c", 0.0), P[k.input])
+             for k in car.spec.links if k.type == "tyre"]
+    dt = t[1] - t[0]
+
+    def road(tt):
+        i = min(int(tt / dt), t.size - 2)
+        s = (u[:, i + 1] - u[:, i]) / dt
+        return u[:, i] + s * (tt - t[i]), s
+
+    def rhs(tt, s):
+        q, v = s[:n], s[n:]
+        ui, ud = road(tt)
+        f = m.F0 @ ui + m.F1 @ ud - m.K @ q - m.C @ v
+        for j, dof, k, c, p in tyres:
+            spring = p + k * (ui[j] - q[dof])
+            linear = spring + c * (ud[j] - v[dof])
+            f[dof] += (max(0.0, linear) if spring > 0 else 0.0) - linear
+        return np.concatenate([v, Minv @ f])
+
+    sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(2 * n), method="Radau", rtol=1e-10,
+                    atol=1e-13, t_eval=t, max_step=dt)
+    q, v = sol.y[:n], sol.y[n:]
+    ud = np.gradient(u, dt, axis=1)  # a damper's force at a sample: the mean slope there
+    loads = []
+    for j, dof, k, c, p in tyres:
+        spring = p + k * (u[j] - q[dof])
+        loads.append(np.where(spring > 0, np.maximum(spring + c * (ud[j] - v[dof]), 0), 0))
+    return q[m.dofs.index("seat")], np.array(loads)
+
+
+@pytest.mark.parametrize("name, height", [("typical-halfcar", 0.15), ("mixer-6x4", 0.2)])
+def test_lift_off_against_radau(name, height):
+    """A bump that throws the tyres off the ground: the seat and every tyre's load against
+    Radau at rtol 1e-10, to 1e-7 of their peaks (measured 1e-9 to 2e-9)."""
+    car = load_vehicle(name)
+    t = time_grid(1.2, 1e-3)
+    u = assemble_inputs(car.state_space(), t, _bump(height), 10.0)
+    outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
+    nl = simulate_nonlinear(car, t, _bump(height), outs, speed_m_s=10.0)
+    seat, loads = _radau(car, t, u)
+    assert np.max(np.abs(nl.y[0] - seat)) < 1e-7 * np.abs(seat).max()
+    err = np.max(np.abs(nl.y[1:] - loads), axis=1) / np.abs(loads).max(axis=1)
+    assert np.all(err < 1e-7), err
+    assert all(v > 0 for v in nl.lift_off_s.values())  # every tyre left the ground
+    assert nl.y[1:].min() == 0.0  # and a load is never negative
+    for ty in car.tyres():  # each tyre's events alternate, beginning with a lift-off
+        kinds = [e for _, n, e in nl.events if n == ty.input]
+        assert kinds[0] == "open" and all(a != b for a, b in zip(kinds, kinds[1:], strict=False))
+
+
+def test_elements_are_named_or_refused_by_name():
+    assert parse_elements("none") == () and parse_elements("lift-off") == ("lift-off",)
+    with pytest.raises(AnalysisInputError, match="did you mean stops"):
+        parse_elements("lift-off,stopz")
+    with pytest.raises(AnalysisInputError, match="not built yet"):
+        parse_elements("all")
+
+
+def test_simulate_command_with_lift_off(capsys):
+    from mixervib.cli import main
+
+    base = ["simulate", "--preset", "typical", "--input", "road", "--signal", "bump",
+            "--amplitude", "0.15", "--speed", "36", "--duration", "1.5", "--dt", "1e-3"]
+    assert main([*base, "--output", "seat_acc"]) == 0
+    err = capsys.readouterr().err
+    assert "tyre load goes negative" in err and "--nonlinear lift-off" in err
+    assert main([*base, "--output", "front_tyre_load", "--nonlinear", "lift-off",
+                 "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["nonlinear"] == ["lift-off"] and d["stop_impacts"] == {}
+    assert d["lift_off_s"]["road_front"] > 0 and min(d["y"]) == 0 and d["unit"] == "N"
+    assert main([*base, "--output", "seat_acc", "--nonlinear", "all"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "not built yet" in err

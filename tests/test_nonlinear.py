@@ -37,9 +37,11 @@ def test_no_tyre_off_the_ground_is_the_linear_engine(name):
         assert np.max(np.abs(nl.y - lin.y) / scale) < 1e-9
 
 
-def _radau(car, t, u):
+def _radau(car, t, u, stops=()):
     """M q'' + C q' + K q = F0 u + F1 u' + sum d (F_actual - F_linear) for each tyre, with
-    F_actual = max(0, P + k (u - z) + c (u' - z')) while P + k (u - z) > 0, else 0."""
+    F_actual = max(0, P + k (u - z) + c (u' - z')) while P + k (u - z) > 0, else 0; and
+    for each stop stage (direction s, deflection vector d, gap g): the force
+    F = max(0, k (s d.q - g) + c s d.q') while s d.q > g, pushing s d.q back."""
     m = car.model
     Minv = np.linalg.inv(m.M)
     n = m.M.shape[0]
@@ -62,6 +64,10 @@ def _radau(car, t, u):
             spring = p + k * (ui[j] - q[dof])
             linear = spring + c * (ud[j] - v[dof])
             f[dof] += (max(0.0, linear) if spring > 0 else 0.0) - linear
+        for _, sgn, d, gap, k, c in stops:
+            travel = sgn * (d @ q) - gap
+            if travel > 0:
+                f -= max(0.0, k * travel + c * sgn * (d @ v)) * sgn * d
         return np.concatenate([v, Minv @ f])
 
     sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(2 * n), method="Radau", rtol=1e-10,
@@ -72,7 +78,7 @@ def _radau(car, t, u):
     for j, dof, k, c, p in tyres:
         spring = p + k * (u[j] - q[dof])
         loads.append(np.where(spring > 0, np.maximum(spring + c * (ud[j] - v[dof]), 0), 0))
-    return q[m.dofs.index("seat")], np.array(loads)
+    return q[m.dofs.index("seat")], np.array(loads), q
 
 
 @pytest.mark.parametrize("name, height", [("typical-halfcar", 0.15), ("mixer-6x4", 0.2)])
@@ -84,15 +90,16 @@ def test_lift_off_against_radau(name, height):
     u = assemble_inputs(car.state_space(), t, _bump(height), 10.0)
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
     nl = simulate_nonlinear(car, t, _bump(height), outs, speed_m_s=10.0)
-    seat, loads = _radau(car, t, u)
+    seat, loads, _ = _radau(car, t, u)
     assert np.max(np.abs(nl.y[0] - seat)) < 1e-7 * np.abs(seat).max()
     err = np.max(np.abs(nl.y[1:] - loads), axis=1) / np.abs(loads).max(axis=1)
     assert np.all(err < 1e-7), err
     assert all(v > 0 for v in nl.lift_off_s.values())  # every tyre left the ground
     assert nl.y[1:].min() == 0.0  # and a load is never negative
     for ty in car.tyres():  # each tyre's events alternate, beginning with a lift-off
-        kinds = [e for _, n, e in nl.events if n == ty.input]
-        assert kinds[0] == "open" and all(a != b for a, b in zip(kinds, kinds[1:], strict=False))
+        acting = [a for _, n, a in nl.events if n == ty.input]
+        assert acting[0] is False and all(a != b for a, b in zip(acting, acting[1:],
+                                                                 strict=False))
 
 
 def test_elements_are_named_or_refused_by_name():
@@ -119,3 +126,33 @@ def test_simulate_command_with_lift_off(capsys):
     assert main([*base, "--output", "seat_acc", "--nonlinear", "all"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "not built yet" in err
+
+
+def test_stops_and_lift_off_against_radau():
+    """mixer-6x4 over a 16 cm bump at 30 km/h: the steer axle's progressive bump stop, the
+    cab's and the seat's end stops close, the tyres leave the ground. Against Radau with
+    the stops' deflections from the independent assembly (mixervib.vehicles.reference)."""
+    from mixervib.vehicles.catalogue import shipped_text
+    from mixervib.vehicles.reference import reference_model
+
+    car = load_vehicle("mixer-6x4")
+    t = time_grid(1.5, 1e-3)
+    road = {"road": signals.bump(0.16, 0.5, 30 / 3.6)}
+    u = assemble_inputs(car.state_space(), t, road, 30 / 3.6)
+    stops = reference_model(shipped_text("mixer-6x4"), "full", stops=True)
+    outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
+    nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6,
+                            elements=("lift-off", "stops"))
+    seat, loads, q = _radau(car, t, u, stops)
+    assert np.max(np.abs(nl.y[0] - seat)) < 1e-7 * np.abs(seat).max()
+    err = np.max(np.abs(nl.y[1:] - loads), axis=1) / np.abs(loads).max(axis=1)
+    assert np.all(err < 1e-7), err
+    closed = {k for k, v in nl.stop_impacts.items() if v["count"]}
+    assert {"steer.spring.up_stop", "steer.spring.up_stop2", "seat.suspension.up_stop",
+            "cab.front_mount.up_stop"} <= closed
+    for name, sgn, d, gap, k, c in stops:  # each stop's peak force, from Radau's motion
+        travel = sgn * (d @ q) - gap
+        rate = sgn * (d @ np.gradient(q, t, axis=1))
+        ref = np.where(travel > 0, np.maximum(k * travel + c * rate, 0), 0).max()
+        got = nl.stop_impacts[name]["peak_force_n"]
+        assert got == pytest.approx(ref, rel=1e-3, abs=1e-6 * k * gap), name

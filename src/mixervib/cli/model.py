@@ -206,8 +206,6 @@ def cmd_simulate(args):
     payload.update(settling_time_s=ts, signal=args.signal, input=args.input,
                    excitation=ex.description, nonlinear=list(elements),
                    speed_kmh=None if ex.speed_m_s is None else ex.speed_m_s * 3.6)
-    if elements:
-        payload["stop_impacts"] = {}  # the vehicle files have no stops yet (issue 15)
     payload["plot"] = (save_plot(tr.plot(title=f"{args.signal} on {args.input}"), args.plot)
                        if args.plot else None)
     y = tr.y[0]
@@ -215,10 +213,21 @@ def cmd_simulate(args):
             f"max {y.max():.4g}, final {y[-1]:.4g}; settling time "
             f"{'n/a' if ts is None else f'{ts:.4g} s'}")
     if elements:
-        off = ", ".join(f"{k.removeprefix('road_')} {v:.4g} s" for k, v in
-                        tr.lift_off_s.items())
-        text += f"\n{'+'.join(elements)}: time off the ground: {off}"
+        text += "\n" + _nonlinear_text(tr, elements)
     emit(args, payload, text, model)
+
+
+def _nonlinear_text(tr, elements) -> str:
+    lines = []
+    if "lift-off" in elements:
+        lines.append("time off the ground: " + ", ".join(
+            f"{k.removeprefix('road_')} {v:.4g} s" for k, v in tr.lift_off_s.items()))
+    if "stops" in elements:
+        hit = {k: v for k, v in tr.stop_impacts.items() if v["count"]}
+        lines.append(f"stops: {len(tr.stop_impacts)}, closed: " + (", ".join(
+            f"{k} x{v['count']} (peak {v['peak_force_n']:.4g} N)" for k, v in hit.items())
+            or "none"))
+    return "\n".join(lines)
 
 
 def _tyre_loads(car) -> list[str]:

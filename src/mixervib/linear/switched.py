@@ -1,22 +1,24 @@
 """Time response of a linear model with contacts that open and close, exact between events.
 
-A *contact* (a tyre that may lift off) carries a force ``max(0, P + S + R)`` while its spring
-is compressed and nothing otherwise, where P is its static preload, S = k (road - axle) its
-spring's and R = c (road' - axle') its damper's dynamic force, both outputs of the linear
-model. The linear model applies P + S + R always; an open contact adds the correction
-f = -(P + S + R), which cancels it. While the set of open contacts (the *mode*) stays the
-same the whole system is linear, with its own state matrix, so each step is the exact
+A *contact* carries a force ``max(0, P + S + R)`` while its spring is compressed and
+nothing otherwise: P a preload, S its spring's and R its damper's force, affine in the
+states and inputs. Two kinds: a tyre, which the linear model applies always (with P its
+static load, S = k (road - axle), R = c (road' - axle')): while it is off the ground the
+correction f = -(P + S + R) cancels it; and a stop (a bump, rebound or end stop), which the
+linear model does not have (S = k (deflection - gap), P = 0): while it is engaged the
+correction f = +(P + S + R) adds it. While the set of flipped contacts (the *mode*) stays
+the same the whole system is linear, with its own state matrix, so each step is the exact
 discretisation of that mode (first-order hold of the inputs, the inputs' slope and the
 preloads as inputs held over the step): no integration error between events.
 
-Events are located inside the step: a closed contact opens when its force P + S + R falls
-through zero; an open one closes when both its spring's P + S and its force come back above
-zero (the damper cannot pull, and the ground cannot be entered). The step is cut at the
-earliest crossing, found by Brent's method on the exact solution to 1e-12 of the step, and
-the rest of the step continues in the new mode. A crossing that leaves and re-enters within
-one step (a contact open for less than a step) is not seen: the step is the resolution of
-short events, as a sample rate is (say so to the user: the result reports each event's
-time). With every contact closed the response is the linear model's, step for step.
+Events are located inside the step: a contact that acts lets go when its force P + S + R
+falls through zero; one that does not act takes hold when both its spring's P + S and its
+force come above zero (the damper cannot pull, and the ground cannot be entered). The step
+is cut at the earliest crossing, found by Brent's method on the exact solution to 1e-12 of
+the step, and the rest of the step continues in the new mode. A contact that changes and
+changes back within one step is not seen: the step is the resolution of short events, as
+a sample rate is (the result reports each event's time). With no contact changing, the
+response is the linear model's, step for step.
 """
 
 from __future__ import annotations
@@ -37,13 +39,24 @@ class Contact:
     """One unilateral contact, in the coordinates z = [x; u; u'; 1] of the first-order
     model (x its states, u its inputs): ``spring`` and ``force`` are the affine functions
     P + S and P + S + R; ``state`` and ``out`` the columns through which a force on it enters
-    the states and the outputs."""
+    the states and the outputs. ``added``: a stop (the linear model does not apply it);
+    otherwise a tyre (it does)."""
 
     name: str
     spring: np.ndarray
     force: np.ndarray
     state: np.ndarray
     out: np.ndarray
+    added: bool = False
+    fixed: bool = False  # never changes (its force reported, the linear model's)
+
+    @property
+    def sign(self) -> float:
+        """The correction's sign while the contact is flipped from the linear model."""
+        return 1.0 if self.added else -1.0
+
+    def acting(self, flipped: bool) -> bool:
+        return flipped if self.added else not flipped
 
 
 @dataclass
@@ -52,8 +65,8 @@ class SwitchedResult:
 
     y: np.ndarray
     forces: np.ndarray  # (contacts, samples): the contact's total force, N
-    open_s: np.ndarray  # time each contact spent open, s
-    events: list = field(default_factory=list)  # (time s, contact, "open" | "close")
+    open_s: np.ndarray  # time each contact spent flipped (a tyre off, a stop engaged), s
+    events: list = field(default_factory=list)  # (time s, contact, acting after it)
 
 
 class _Modes:
@@ -65,10 +78,10 @@ class _Modes:
 
     def matrices(self, mode):
         A, Bw = self.A.copy(), self.Bw.copy()
-        for c, is_open in zip(self.contacts, mode, strict=True):
-            if is_open:  # f = -(P + S + R), through the contact's state column
-                A -= np.outer(c.state, c.force[:self.n_x])
-                Bw -= np.outer(c.state, c.force[self.n_x:])
+        for c, flipped in zip(self.contacts, mode, strict=True):
+            if flipped:  # f = -+(P + S + R), through the contact's state column
+                A += c.sign * np.outer(c.state, c.force[:self.n_x])
+                Bw += c.sign * np.outer(c.state, c.force[self.n_x:])
         return A, Bw
 
     def step(self, mode, h: float):
@@ -94,13 +107,12 @@ def _foh(A, B, h):
 
 
 def simulate_switched(A, Bw, C, Dw, contacts: list[Contact], u: np.ndarray, dt: float,
-                      x0: np.ndarray, u_dot: np.ndarray, *,
-                      switching: bool = True) -> SwitchedResult:
+                      x0: np.ndarray, u_dot: np.ndarray) -> SwitchedResult:
     """Step the first-order model x' = A x + Bw w, y = C x + Dw w (w = [u; u'; 1]) with the
     ``contacts`` through the samples of ``u`` (m, N), starting from ``x0``, every contact
     closed. ``u_dot`` (m, N): the inputs' slope for the outputs at the samples (the
-    dynamics use each step's own slope, exact for the first-order hold). ``switching``
-    False: the contacts never open (the linear model, with their forces reported)."""
+    dynamics use each step's own slope, exact for the first-order hold). A ``fixed``
+    contact never changes: its force is reported as the linear model's."""
     n_x, N = A.shape[0], u.shape[1]
     modes = _Modes(A, Bw, contacts, n_x)
     mode = tuple(False for _ in contacts)
@@ -113,7 +125,7 @@ def simulate_switched(A, Bw, C, Dw, contacts: list[Contact], u: np.ndarray, dt: 
             slope = (u[:, k] - u[:, k - 1]) / dt
             wa = np.concatenate([u[:, k - 1], slope, [1.0]])
             wb = np.concatenate([u[:, k], slope, [1.0]])
-            x, mode = _advance(modes, mode, x, wa, wb, dt, (k - 1) * dt, events, switching)
+            x, mode = _advance(modes, mode, x, wa, wb, dt, (k - 1) * dt, events)
         zs[:, k] = np.concatenate([x, u[:, k], u_dot[:, k], [1.0]])
         open_at[:, k] = mode
     return _outputs(C, Dw, contacts, zs, open_at, dt, events, n_x)
@@ -124,20 +136,20 @@ def _outputs(C, Dw, contacts, zs, open_at, dt, events, n_x) -> SwitchedResult:
     forces = np.empty((len(contacts), zs.shape[1]))
     for j, c in enumerate(contacts):
         total = c.force @ zs
-        f = np.where(open_at[j], -total, 0.0)  # the correction force of an open contact
+        f = np.where(open_at[j], c.sign * total, 0.0)  # the correction of a flipped one
         y += np.outer(c.out, f)
-        forces[j] = total + f
+        forces[j] = np.where([c.acting(o) for o in open_at[j]], total, 0.0)
     return SwitchedResult(y, forces, open_at.sum(axis=1) * dt, events)
 
 
-def _advance(modes, mode, x, wa, wb, h, t0, events, switching=True):
+def _advance(modes, mode, x, wa, wb, h, t0, events):
     """One sample step from x with inputs wa -> wb, cut at every event inside it."""
     done = 0.0
     for _ in range(MAX_EVENTS_PER_STEP):
         rest = h - done
         phi, g0, g1 = modes.step(mode, rest)
         x_end = phi @ x + g0 @ wa + g1 @ wb
-        hit = _first_event(modes, mode, x, wa, wb, rest, x_end) if switching else None
+        hit = _first_event(modes, mode, x, wa, wb, rest, x_end)
         if hit is None:
             return x_end, mode
         tau, j = hit
@@ -146,23 +158,25 @@ def _advance(modes, mode, x, wa, wb, h, t0, events, switching=True):
         x = phi @ x + g0 @ wa + g1 @ w_tau
         wa, done = w_tau, done + tau
         mode = tuple(not o if i == j else o for i, o in enumerate(mode))
-        events.append((t0 + done, modes.contacts[j].name, "open" if mode[j] else "close"))
+        c = modes.contacts[j]
+        events.append((t0 + done, c.name, c.acting(mode[j])))
     raise AnalysisInputError(f"more than {MAX_EVENTS_PER_STEP} contact changes in one step "
                              f"at t = {t0:.6g} s: a contact chatters on its threshold; "
                              "accepted: a smaller time step")
 
 
-def _switch(c: Contact, is_open: bool, z: np.ndarray) -> float:
+def _switch(c: Contact, flipped: bool, z: np.ndarray) -> float:
     """Positive while the contact stays as it is, crossing zero when it changes."""
-    if is_open:
-        return -min(c.spring @ z, c.force @ z)
-    return c.force @ z
+    if c.acting(flipped):
+        return c.force @ z
+    return -min(c.spring @ z, c.force @ z)
 
 
 def _first_event(modes, mode, x, wa, wb, h, x_end):
     """(tau, contact) of the earliest change within (0, h], or None."""
     z_end = np.concatenate([x_end, wb])
-    crossed = [j for j, c in enumerate(modes.contacts) if _switch(c, mode[j], z_end) < 0]
+    crossed = [j for j, c in enumerate(modes.contacts)
+               if not c.fixed and _switch(c, mode[j], z_end) < 0]
     if not crossed:
         return None
     A, Bw = modes.matrices(mode)

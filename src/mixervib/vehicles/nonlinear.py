@@ -13,7 +13,7 @@ silently ignored.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -33,7 +33,7 @@ NONLINEAR_MAX_STEPS = 1_000_000
 within about half a minute."""
 ELEMENTS = ("lift-off", "stops", "dampers", "friction", "saturation")
 """The nonlinear elements of issue 15, in the order of the command line's list."""
-BUILT = ("lift-off",)
+BUILT = ("lift-off", "stops")
 
 
 def parse_elements(text: str) -> tuple[str, ...]:
@@ -90,45 +90,102 @@ def tyre_load_name(tyre_input: str) -> str:
     return f"{tyre_input.removeprefix('road_')}_tyre_load"
 
 
-def tyre_contacts(car):
-    """The first-order model with one force input per tyre, and the tyres as contacts."""
+def _stops(car) -> list[tuple]:
+    """(name, link, direction, gap m, k N/m, c N s/m) of every stop stage in the vehicle
+    file: a link's up stop (+1: its part moving up towards its parent closes it) and down
+    stop (-1), each with an optional second stage (its own gap and the rate it adds)."""
+    spec = getattr(car, "spec", None)
+    if spec is None:
+        return []
+    out = []
+    for k in spec.links:
+        v = spec.values
+        for way, sign in (("up", 1.0), ("down", -1.0)):
+            base = f"{k.name}.{way}_stop"
+            if f"{base}_gap" not in v:
+                continue
+            out.append((f"{k.key}.{way}_stop", k, sign, v[f"{base}_gap"], v[f"{base}_k"],
+                        v.get(f"{base}_c", 0.0)))
+            if f"{base}_gap2" in v:
+                out.append((f"{k.key}.{way}_stop2", k, sign, v[f"{base}_gap2"],
+                            v[f"{base}_k2"], 0.0))
+    return out
+
+
+def _rise_row(car, link) -> np.ndarray:
+    """The Yq row of the link's part end rising relative to its parent end, m."""
+    model = car.model
+    axle = car.spec.part(link.part).type == "axle"
+    if axle:
+        return -model.Yq[model.outputs.index(f"{link.label}_susp_defl")]
+    return model.Yq[model.outputs.index(f"{link.label}_rel_disp")]
+
+
+def contacts_of(car, elements) -> tuple:
+    """The first-order model with one force input per contact, and the contacts: each
+    tyre (lift-off) and each stop stage (stops) of ``car``."""
     model = car.model
     m, n_dof = len(model.inputs), len(model.dofs)
-    static = {t["input"]: t["load_n"] for t in car.static().to_dict()["tyres"]}
-    rows, cols = [], []
-    for t in car.tyres():
-        rows.append(model.outputs.index(f"{t.input.removeprefix('road_')}_tyre_force"))
-        cols.append(model.inputs.index(t.input))
-    k = np.array([model.Y0[r, c] for r, c in zip(rows, cols, strict=True)])
-    d = -(model.Yq[rows].T / k)  # (dofs, tyres): where each tyre's force acts
-    zero = np.zeros((n_dof, len(rows)))
-    fo = first_order(model.M, model.C, model.K, np.hstack([model.F0, d]),
-                     np.hstack([model.F1, zero]), model.Yq, model.Yv, model.Ya,
-                     np.hstack([model.Y0, np.zeros((model.Y0.shape[0], len(rows)))]),
-                     np.hstack([model.Y1, np.zeros((model.Y1.shape[0], len(rows)))]))
+    cols, specs = [], []
+    if "lift-off" in elements:
+        static = {t["input"]: t["load_n"] for t in car.static().to_dict()["tyres"]}
+        for t in car.tyres():
+            r = model.outputs.index(f"{t.input.removeprefix('road_')}_tyre_force")
+            k = model.Y0[r, model.inputs.index(t.input)]
+            cols.append(-model.Yq[r] / k)  # where the tyre's force acts
+            specs.append(("tyre", t.input, r, static[t.input]))
+    if "stops" in elements:
+        for name, link, sign, gap, k, c in _stops(car):
+            row = sign * _rise_row(car, link)  # the stop's closing travel
+            cols.append(-row)  # its force pushes the closing travel back
+            specs.append(("stop", name, row, (gap, k, c)))
+    fo = _augmented(model, np.array(cols).T.reshape(n_dof, len(cols)))
     E = fo.B[:n_dof, :m]  # q' = x2 + E u
     contacts = []
-    for j, (t, r) in enumerate(zip(car.tyres(), rows, strict=True)):
-        spring = np.concatenate([model.Yq[r], np.zeros(n_dof), model.Y0[r], np.zeros(m),
-                                 [static[t.input]]])
-        force = spring + np.concatenate([np.zeros(n_dof), model.Yv[r], model.Yv[r] @ E,
-                                         model.Y1[r], [0.0]])
-        contacts.append(Contact(t.input, spring, force, fo.B[:, m + j], fo.D[:, m + j]))
+    for j, (kind, name, r, extra) in enumerate(specs):
+        if kind == "tyre":
+            spring = np.concatenate([model.Yq[r], np.zeros(n_dof), model.Y0[r], np.zeros(m),
+                                     [extra]])
+            damper = np.concatenate([np.zeros(n_dof), model.Yv[r], model.Yv[r] @ E,
+                                     model.Y1[r], [0.0]])
+        else:
+            gap, k, c = extra
+            spring = np.concatenate([k * r, np.zeros(n_dof + 2 * m), [-k * gap]])
+            damper = c * np.concatenate([np.zeros(n_dof), r, r @ E, np.zeros(m), [0.0]])
+        contacts.append(Contact(name, spring, spring + damper, fo.B[:, m + j],
+                                fo.D[:, m + j], added=kind == "stop"))
     return fo, contacts
+
+
+def _augmented(model, d: np.ndarray):
+    """The first-order form with the columns ``d`` (dofs, contacts) as force inputs."""
+    n_dof, nc = d.shape
+    return first_order(model.M, model.C, model.K, np.hstack([model.F0, d]),
+                       np.hstack([model.F1, np.zeros((n_dof, nc))]), model.Yq, model.Yv,
+                       model.Ya, np.hstack([model.Y0, np.zeros((model.Y0.shape[0], nc))]),
+                       np.hstack([model.Y1, np.zeros((model.Y1.shape[0], nc))]))
 
 
 @dataclass(frozen=True, eq=False, repr=False)
 class NonlinearResponse(TimeResponse):
     """A :class:`~mixervib.linear.time.TimeResponse` with each tyre's time off the ground
-    (s, by its input) and the events (time s, tyre, "open" | "close")."""
+    (s, by its input), each stop's impacts (count, peak force N, time closed s) and the
+    events (time s, item, whether it acts after the event)."""
 
     lift_off_s: dict = field(default_factory=dict)
+    stop_impacts: dict = field(default_factory=dict)
     events: tuple = ()
 
     def to_dict(self) -> dict:
+        def kind(name, acting):
+            if name.startswith("road_"):
+                return "touchdown" if acting else "lift-off"
+            return "impact" if acting else "release"
+
         return {**super().to_dict(), "lift_off_s": dict(self.lift_off_s),
-                "events": [{"t_s": t, "tyre": n, "event": "lift-off" if e == "open"
-                            else "touchdown"} for t, n, e in self.events]}
+                "stop_impacts": dict(self.stop_impacts),
+                "events": [{"t_s": t, "item": n, "event": kind(n, a)}
+                           for t, n, a in self.events]}
 
 
 def simulate_nonlinear(car, t_s, inputs: Mapping, outputs: str | Sequence[str] | None = None,
@@ -152,17 +209,23 @@ def simulate_nonlinear(car, t_s, inputs: Mapping, outputs: str | Sequence[str] |
             raise AnalysisInputError(f"output {o!r} is unknown"
                                      f"{suggest(o, ss.outputs + tuple(loads))}")
     u = assemble_inputs(ss, t, inputs, speed_m_s)
-    fo, contacts = tyre_contacts(car)
+    fo, contacts = contacts_of(car, ("lift-off", *elements))
+    n_t = len(loads)
+    contacts = [replace(c, fixed=j < n_t and "lift-off" not in elements)
+                for j, c in enumerate(contacts)]
     m = u.shape[0]
     Bw = np.hstack([fo.B[:, :m], np.zeros((fo.B.shape[0], m + 1))])
     Dw = np.hstack([fo.D[:, :m], fo.D_dot[:, :m], np.zeros((fo.D.shape[0], 1))])
     res = simulate_switched(fo.A, Bw, fo.C, Dw, contacts, u, dt,
-                            _initial_state(ss, None, None, u), np.gradient(u, dt, axis=1),
-                            switching=bool(elements))
+                            _initial_state(ss, None, None, u), np.gradient(u, dt, axis=1))
     rows = [res.forces[loads.index(o)] if o in loads else res.y[list(ss.outputs).index(o)]
             for o in names]
     units = tuple("N" if o in loads else ss.output_units[ss.output_index(o)] for o in names)
+    impacts = {c.name: {"count": sum(1 for _, n, a in res.events if n == c.name and a),
+                        "peak_force_n": float(res.forces[j].max()),
+                        "closed_s": float(res.open_s[j])}
+               for j, c in enumerate(contacts) if c.added}
     return NonlinearResponse(t, np.array(rows), tuple(names), units, u, tuple(ss.inputs),
                              lift_off_s={ty.input: float(s) for ty, s in
-                                         zip(car.tyres(), res.open_s, strict=True)},
-                             events=tuple(res.events))
+                                         zip(car.tyres(), res.open_s[:n_t], strict=True)},
+                             stop_impacts=impacts, events=tuple(res.events))

@@ -57,6 +57,7 @@ QUANTITIES = {
     "height": Quantity("height", "m", "m", {"mm": 1e-3}, -1.0, 8.0, lo_open=False),
     "track": Quantity("track", "m", "m", {"mm": 1e-3}, 0.0, 4.0),
     "radius": Quantity("radius", "m", "m", {"mm": 1e-3}, 0.0, 10.0),
+    "gap": Quantity("gap", "m", "m", {"mm": 1e-3}, 0.0, 1.0),
     "stiffness": Quantity("stiffness", "n_m", "N/m",
                           {"n_mm": 1e3, "kn_m": 1e3, "kn_mm": 1e6, "mn_m": 1e6}, 0.0, 1.0e11),
     "damping": Quantity("damping", "n_s_m", "N s/m",
@@ -81,6 +82,20 @@ STEMS = {
     "pitch_radius_of_gyration": ("radius", "radius of gyration in pitch about its centre"),
     "roll_radius_of_gyration": ("radius", "radius of gyration in roll about its centre"),
 }
+for _way, _moves in (("up", "its part moves up towards"), ("down", "its part moves down, away "
+                                                             "from")):
+    STEMS.update({
+        f"{_way}_stop_gap": ("gap", f"travel from rest before the {_way} stop closes ({_moves} "
+                                    "its parent)"),
+        f"{_way}_stop_k": ("stiffness", f"the {_way} stop's stiffness once closed"),
+        f"{_way}_stop_c": ("damping", f"the {_way} stop's damping once closed (it does not "
+                                      "pull)"),
+        f"{_way}_stop_gap2": ("gap", f"travel from rest to the {_way} stop's second stage"),
+        f"{_way}_stop_k2": ("stiffness", f"the stiffness the {_way} stop's second stage adds "
+                                         "(progressive)"),
+    })
+STOP_STEMS = tuple(k for k in STEMS if "_stop_" in k)
+"""Stems of the stops a spring and damper link may carry (nonlinear, issue 15)."""
 """The stems a key may start with; the rest of the key is its unit suffix."""
 
 _SUFFIXES = sorted({s for q in QUANTITIES.values() for s in q.suffixes()}, key=len,
@@ -124,4 +139,7 @@ PLAUSIBLE = {
     ("link", "k"): (1.0e3, 1.0e8),  # a seat spring to a bearing
     ("link", "c"): (0.0, 2.0e5),
     ("anti_roll_bar", "k_roll"): (0.0, 5.0e6),
+    **{("link", f"{w}_stop_{q}"): r for w in ("up", "down")
+       for q, r in (("k", (1.0e3, 1.0e9)), ("k2", (1.0e3, 1.0e9)), ("c", (0.0, 2.0e5)),
+                    ("gap", (1.0e-3, 0.3)), ("gap2", (1.0e-3, 0.4)))},
 }

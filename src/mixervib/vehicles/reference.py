@@ -52,8 +52,9 @@ def _loaded(name, t, case):
     return M, xg, yg, zg, J, I_
 
 
-def reference_model(text: str, case: str = "full"):
-    """``(dofs, M, C, K, F0, inputs)`` of the vehicle file ``text``."""
+def reference_model(text: str, case: str = "full", *, stops: bool = False):
+    """``(dofs, M, C, K, F0, inputs)`` of the vehicle file ``text``; ``stops``: instead,
+    every stop stage as ``(name, direction, d, gap, k, c)`` (d over the same DOFs)."""
     doc = tomllib.loads(text)
     spatial = doc["vehicle"]["kind"] == "spatial"
     parts = _parts(doc)
@@ -90,6 +91,24 @@ def reference_model(text: str, case: str = "full"):
 
     K, C = np.zeros((n, n)), np.zeros((n, n))
     inputs, cols = [], []
+    for kind, name, _key, link, side, a, d in _links(parts, idx, vec, n):
+        if kind == "anti_roll_bar":
+            K += link["k_roll_nm_rad"] * np.outer(d, d)
+            continue
+        if kind == "tyre":
+            label = link.get("label", name)
+            inputs.append(f"road_{label}" + ("" if side is None else f"_{side}"))
+            cols.append(link["k_n_m"] * a)
+        K += link["k_n_m"] * np.outer(d, d)
+        C += link.get("c_n_s_m", 0.0) * np.outer(d, d)
+    if stops:
+        return _stops(parts, idx, vec, n)
+    return dofs, np.diag(masses), C, K, np.array(cols).T, inputs
+
+
+def _links(parts, idx, vec, n):
+    """(kind, part, key, table, side, a, d) of every link: ``a`` the motion of its point
+    on its part, ``d`` its deflection (the part's point rising relative to its parent's)."""
     frame = "body"
     for name, (_, t) in parts.items():
         parent = t.get("on", frame).replace(".", "_") if name != frame else None
@@ -100,7 +119,7 @@ def reference_model(text: str, case: str = "full"):
                 d = np.zeros(n)
                 d[idx[f"{name}_roll"]] += 1.0
                 d[idx[f"{parent}_roll"]] -= 1.0
-                K += link["k_roll_nm_rad"] * np.outer(d, d)
+                yield "anti_roll_bar", name, key, link, None, None, d
                 continue
             x = link.get("x_m", t["x_m"])
             y0 = link.get("y_m", t.get("y_m", 0.0))
@@ -109,14 +128,25 @@ def reference_model(text: str, case: str = "full"):
             for side, y in zip(("left", "right") if len(ys) == 2 else (None,), ys,
                                strict=True):
                 a = vec(name, x, y)
-                if key.startswith("tyre"):
-                    label = link.get("label", name)
-                    road = f"road_{label}" + ("" if side is None else f"_{side}")
-                    inputs.append(road)
-                    cols.append(link["k_n_m"] * a)
-                    d = a
-                else:
-                    d = a - vec(parent, x, y)
-                K += link["k_n_m"] * np.outer(d, d)
-                C += link.get("c_n_s_m", 0.0) * np.outer(d, d)
-    return dofs, np.diag(masses), C, K, np.array(cols).T, inputs
+                tyre = key.startswith("tyre")
+                yield ("tyre" if tyre else "link", name, key, link, side, a,
+                       a if tyre else a - vec(parent, x, y))
+
+
+def _stops(parts, idx, vec, n):
+    """(name, direction, d, gap m, k N/m, c N s/m) of every stop stage (gaps in m or mm)."""
+    def metres(table, key):
+        return table[f"{key}_m"] if f"{key}_m" in table else table[f"{key}_mm"] * 1e-3
+
+    out = []
+    for kind, name, key, link, side, _, d in _links(parts, idx, vec, n):
+        path = f"{parts[name][0]}.{key}" + ("" if side is None else f".{side}")
+        for way, sign in (("up", 1.0), ("down", -1.0)):
+            if kind != "link" or not any(k.startswith(f"{way}_stop_gap_") for k in link):
+                continue
+            out.append((f"{path}.{way}_stop", sign, d, metres(link, f"{way}_stop_gap"),
+                        link[f"{way}_stop_k_n_m"], link.get(f"{way}_stop_c_n_s_m", 0.0)))
+            if any(k.startswith(f"{way}_stop_gap2_") for k in link):
+                out.append((f"{path}.{way}_stop2", sign, d, metres(link, f"{way}_stop_gap2"),
+                            link[f"{way}_stop_k2_n_m"], 0.0))
+    return out

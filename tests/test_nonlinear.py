@@ -37,7 +37,21 @@ def test_no_tyre_off_the_ground_is_the_linear_engine(name):
         assert np.max(np.abs(nl.y - lin.y) / scale) < 1e-9
 
 
-def _radau(car, t, u, stops=()):
+def _damper_law(table):
+    """F(v) of an asymmetric damper, written out from its file table (v: its part rising)."""
+    up, down = table["up_c_n_s_m"], table["down_c_n_s_m"]
+    vb, cb = table.get("blow_off_v_m_s", np.inf), table.get("blow_off_c_n_s_m", 0.0)
+
+    def force(v):
+        if v > vb:
+            return up * vb + cb * (v - vb)
+        if v < -vb:
+            return -down * vb + cb * (v + vb)
+        return (up if v > 0 else down) * v
+    return force
+
+
+def _radau(car, t, u, stops=(), dampers=()):
     """M q'' + C q' + K q = F0 u + F1 u' + sum d (F_actual - F_linear) for each tyre, with
     F_actual = max(0, P + k (u - z) + c (u' - z')) while P + k (u - z) > 0, else 0; and
     for each stop stage (direction s, deflection vector d, gap g): the force
@@ -68,6 +82,9 @@ def _radau(car, t, u, stops=()):
             travel = sgn * (d @ q) - gap
             if travel > 0:
                 f -= max(0.0, k * travel + c * sgn * (d @ v)) * sgn * d
+        for d, c, law in dampers:  # the asymmetric force in place of the linear c v
+            rate = d @ v
+            f -= (law(rate) - c * rate) * d
         return np.concatenate([v, Minv @ f])
 
     sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(2 * n), method="Radau", rtol=1e-10,
@@ -97,9 +114,9 @@ def test_lift_off_against_radau(name, height):
     assert all(v > 0 for v in nl.lift_off_s.values())  # every tyre left the ground
     assert nl.y[1:].min() == 0.0  # and a load is never negative
     for ty in car.tyres():  # each tyre's events alternate, beginning with a lift-off
-        acting = [a for _, n, a in nl.events if n == ty.input]
-        assert acting[0] is False and all(a != b for a, b in zip(acting, acting[1:],
-                                                                 strict=False))
+        regimes = [r for _, n, r in nl.events if n == ty.input]
+        assert regimes[0] == 1 and all(a != b for a, b in zip(regimes, regimes[1:],
+                                                              strict=False))
 
 
 def test_elements_are_named_or_refused_by_name():
@@ -156,3 +173,51 @@ def test_stops_and_lift_off_against_radau():
         ref = np.where(travel > 0, np.maximum(k * travel + c * rate, 0), 0).max()
         got = nl.stop_impacts[name]["peak_force_n"]
         assert got == pytest.approx(ref, rel=1e-3, abs=1e-6 * k * gap), name
+
+
+def test_asymmetric_dampers_with_stops_and_lift_off_against_radau():
+    """Every element at once on mixer-6x4 (a 16 cm bump at 30 km/h): dampers three times
+    harder in rebound with a blow-off, the stops, lift-off; against Radau with the dampers'
+    law written out from the file's tables."""
+    from mixervib.vehicles.catalogue import shipped_text
+    from mixervib.vehicles.reference import reference_model
+
+    text = shipped_text("mixer-6x4")
+    car = load_vehicle("mixer-6x4")
+    t = time_grid(1.5, 1e-3)
+    road = {"road": signals.bump(0.16, 0.5, 30 / 3.6)}
+    u = assemble_inputs(car.state_space(), t, road, 30 / 3.6)
+    stops = reference_model(text, "full", stops=True)
+    links = reference_model(text, "full", links=True)
+    dampers = [(d, tab["c_n_s_m"], _damper_law(tab)) for d, tab in links.values()
+               if "up_c_n_s_m" in tab]
+    assert len(dampers) == 3
+    outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
+    nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6,
+                            elements=("lift-off", "stops", "dampers"))
+    seat, loads, _ = _radau(car, t, u, stops, dampers)
+    assert np.max(np.abs(nl.y[0] - seat)) < 1e-7 * np.abs(seat).max()
+    err = np.max(np.abs(nl.y[1:] - loads), axis=1) / np.abs(loads).max(axis=1)
+    assert np.all(err < 1e-7), err
+    linear_dampers = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6,
+                                        elements=("lift-off", "stops"))
+    assert np.max(np.abs(linear_dampers.y[0] - nl.y[0])) > 1e-3 * np.abs(seat).max()
+
+
+@pytest.mark.parametrize("edit, message", [
+    (("up_stop_gap_mm = 60.0", "up_stop_gapp_mm = 60.0"), "did you mean up_stop_gap_m"),
+    (("up_stop_gap2_mm = 80.0", "up_stop_gap2_mm = 50.0"), "is not beyond up_stop_gap"),
+    (("down_stop_gap_mm = 90.0", "# no gap"), "down_stop_k without down_stop_gap"),
+    (("down_c_n_s_m = 45000.0", "# no rebound rate"), "up_c without down_c"),
+    (("up_stop_k_n_m = 4000000.0", "up_stop_k_n_m = -4.0e6"), "accepted: above 0"),
+])
+def test_bad_nonlinear_items_are_one_line(edit, message):
+    from mixervib.errors import ParameterError
+    from mixervib.vehicles.catalogue import shipped_text
+    from mixervib.vehicles.reader import read_vehicle_text
+
+    text = shipped_text("mixer-6x4")
+    assert edit[0] in text
+    with pytest.raises(ParameterError, match=message) as err:
+        read_vehicle_text(text.replace(edit[0], edit[1], 1), "t.toml")
+    assert "\n" not in str(err.value)

@@ -282,7 +282,10 @@ def cmd_signals(args):
 
     model = load_model(args)
     table = signal_table(model.car)
-    emit(args, table, signal_text(table), model)
+    loads = _tyre_loads(model.car)
+    text = signal_text(table) + (f"\nsimulate only (each tyre's total load, N, static load "
+                                 f"included): {', '.join(loads)}")
+    emit(args, {**table, "simulate_outputs": loads}, text, model)
 
 
 def cmd_verify(args):

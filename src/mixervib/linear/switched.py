@@ -31,7 +31,7 @@ from scipy.optimize import brentq
 
 from mixervib.errors import AnalysisInputError
 
-MAX_EVENTS_PER_STEP = 16  # more is a contact chattering on its threshold
+MAX_EVENTS_PER_STEP = 16  # more is an element chattering on its threshold
 
 
 @dataclass(frozen=True)
@@ -40,7 +40,8 @@ class Contact:
     model (x its states, u its inputs): ``spring`` and ``force`` are the affine functions
     P + S and P + S + R; ``state`` and ``out`` the columns through which a force on it enters
     the states and the outputs. ``added``: a stop (the linear model does not apply it);
-    otherwise a tyre (it does)."""
+    otherwise a tyre (it does). Regime 0: as the linear model; 1: flipped (a tyre off the
+    ground, a stop closed)."""
 
     name: str
     spring: np.ndarray
@@ -55,33 +56,137 @@ class Contact:
         """The correction's sign while the contact is flipped from the linear model."""
         return 1.0 if self.added else -1.0
 
-    def acting(self, flipped: bool) -> bool:
-        return flipped if self.added else not flipped
+    def acting(self, flipped) -> bool:
+        return bool(flipped) if self.added else not flipped
+
+    def correction(self, regime: int):
+        """The correction force as an affine function of z in ``regime`` (None: none)."""
+        return self.sign * self.force if regime else None
+
+    def switch(self, regime: int, z: np.ndarray) -> float:
+        """Positive while the contact stays as it is, crossing zero when it changes."""
+        if self.acting(regime):
+            return self.force @ z
+        return -min(self.spring @ z, self.force @ z)
+
+    def after(self, regime: int, z: np.ndarray) -> int:
+        return 1 - regime
+
+    def reported(self, regimes: np.ndarray, zs: np.ndarray) -> np.ndarray:
+        """Its force at the samples (0 where it does not act), N."""
+        acting = np.array([self.acting(r) for r in regimes])
+        return np.where(acting, self.force @ zs, 0.0)
+
+
+@dataclass(frozen=True)
+class Damper:
+    """A damper whose force is piecewise linear in its closing velocity v = ``velocity``
+    . z: rate ``rates[r]`` between ``breaks[r - 1]`` and ``breaks[r]`` (ascending, 0 among
+    them; F(0) = 0, continuous), where the linear model applies ``linear`` v. Its regime r
+    is the interval v is in; the correction F(v) - linear v is affine in each."""
+
+    name: str
+    velocity: np.ndarray
+    breaks: tuple[float, ...]
+    rates: tuple[float, ...]
+    linear: float
+    state: np.ndarray
+    out: np.ndarray
+    fixed: bool = False
+
+    @property
+    def initial(self) -> int:
+        return self.breaks.index(0.0) + 1  # at rest: the interval above v = 0
+
+    def _intercept(self, r: int) -> float:
+        """F = rates[r] v + e_r, continuous through F(0) = 0."""
+        zero = self.breaks.index(0.0) + 1
+        e = 0.0
+        for j in range(zero, r):  # up from the interval above zero
+            e += (self.rates[j] - self.rates[j + 1]) * self.breaks[j]
+        for j in range(zero - 1, r - 1, -1):  # down from the interval below zero
+            e += (self.rates[j + 1] - self.rates[j]) * self.breaks[j]
+        return e
+
+    def correction(self, regime: int):
+        c = (self.rates[regime] - self.linear) * self.velocity
+        c = c.copy()
+        c[-1] += self._intercept(regime)
+        return c
+
+    def switch(self, regime: int, z: np.ndarray) -> float:
+        v = self.velocity @ z
+        lo = -np.inf if regime == 0 else self.breaks[regime - 1]
+        hi = np.inf if regime == len(self.breaks) else self.breaks[regime]
+        return min(v - lo, hi - v)
+
+    def after(self, regime: int, z: np.ndarray) -> int:
+        v = self.velocity @ z
+        lo = -np.inf if regime == 0 else self.breaks[regime - 1]
+        hi = np.inf if regime == len(self.breaks) else self.breaks[regime]
+        return regime - 1 if abs(v - lo) < abs(hi - v) else regime + 1
+
+    def reported(self, regimes: np.ndarray, zs: np.ndarray) -> np.ndarray:
+        v = self.velocity @ zs
+        return np.array([self.rates[r] * vk + self._intercept(r)
+                         for r, vk in zip(regimes, v, strict=True)])
 
 
 @dataclass
 class SwitchedResult:
-    """States' outputs at the samples, each contact's force and open time, the events."""
+    """States' outputs at the samples, each element's force and time away from its first
+    regime, the events."""
 
     y: np.ndarray
-    forces: np.ndarray  # (contacts, samples): the contact's total force, N
-    open_s: np.ndarray  # time each contact spent flipped (a tyre off, a stop engaged), s
-    events: list = field(default_factory=list)  # (time s, contact, acting after it)
+    forces: np.ndarray  # (elements, samples): the element's force, N
+    open_s: np.ndarray  # time each element spent flipped (a tyre off, a stop closed), s
+    events: list = field(default_factory=list)  # (time s, element, regime after it)
 
 
 class _Modes:
-    """The linear system of each mode (tuple of open flags), discretised on demand."""
+    """The linear system of each mode (tuple of regimes), discretised on demand."""
 
-    def __init__(self, A, Bw, contacts, n_x):
-        self.A, self.Bw, self.contacts, self.n_x = A, Bw, contacts, n_x
+    def __init__(self, A, Bw, elements, n_x):
+        self.A, self.Bw, self.elements, self.n_x = A, Bw, elements, n_x
         self._cache = {}
+        # every element's switching functions as rows, evaluated at once at each step end
+        self.contacts = np.array([j for j, e in enumerate(elements)
+                                  if isinstance(e, Contact) and not e.fixed], dtype=int)
+        self.dampers = np.array([j for j, e in enumerate(elements)
+                                 if isinstance(e, Damper) and not e.fixed], dtype=int)
+        nz = n_x + Bw.shape[1]
+        self.spring = np.array([elements[j].spring for j in self.contacts]).reshape(-1, nz)
+        self.force = np.array([elements[j].force for j in self.contacts]).reshape(-1, nz)
+        self.added = np.array([elements[j].added for j in self.contacts], dtype=bool)
+        self.velocity = np.array([elements[j].velocity for j in self.dampers]).reshape(-1, nz)
+
+    def crossed(self, mode, z) -> list[int]:
+        """The elements whose switching function is negative at z (they change in the
+        step that ends there)."""
+        out = []
+        if self.contacts.size:
+            sp, fo = self.spring @ z, self.force @ z
+            flipped = np.array([mode[j] for j in self.contacts], dtype=bool)
+            acting = flipped == self.added
+            value = np.where(acting, fo, -np.minimum(sp, fo))
+            out += self.contacts[value < 0].tolist()
+        if self.dampers.size:
+            v = self.velocity @ z
+            for j, vk in zip(self.dampers, v, strict=True):
+                e, r = self.elements[j], mode[j]
+                lo = -np.inf if r == 0 else e.breaks[r - 1]
+                hi = np.inf if r == len(e.breaks) else e.breaks[r]
+                if vk < lo or vk > hi:
+                    out.append(int(j))
+        return sorted(out)
 
     def matrices(self, mode):
         A, Bw = self.A.copy(), self.Bw.copy()
-        for c, flipped in zip(self.contacts, mode, strict=True):
-            if flipped:  # f = -+(P + S + R), through the contact's state column
-                A += c.sign * np.outer(c.state, c.force[:self.n_x])
-                Bw += c.sign * np.outer(c.state, c.force[self.n_x:])
+        for e, regime in zip(self.elements, mode, strict=True):
+            c = e.correction(regime)
+            if c is not None:  # f = c . z, through the element's state column
+                A += np.outer(e.state, c[:self.n_x])
+                Bw += np.outer(e.state, c[self.n_x:])
         return A, Bw
 
     def step(self, mode, h: float):
@@ -106,19 +211,19 @@ def _foh(A, B, h):
     return phi, g1 - g2, g2
 
 
-def simulate_switched(A, Bw, C, Dw, contacts: list[Contact], u: np.ndarray, dt: float,
+def simulate_switched(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
                       x0: np.ndarray, u_dot: np.ndarray) -> SwitchedResult:
     """Step the first-order model x' = A x + Bw w, y = C x + Dw w (w = [u; u'; 1]) with the
-    ``contacts`` through the samples of ``u`` (m, N), starting from ``x0``, every contact
-    closed. ``u_dot`` (m, N): the inputs' slope for the outputs at the samples (the
-    dynamics use each step's own slope, exact for the first-order hold). A ``fixed``
-    contact never changes: its force is reported as the linear model's."""
+    ``elements`` (contacts, dampers) through the samples of ``u`` (m, N), starting from
+    ``x0`` at rest, each element in its first regime. ``u_dot`` (m, N): the inputs' slope
+    for the outputs at the samples (the dynamics use each step's own slope, exact for the
+    first-order hold). A ``fixed`` element never changes."""
     n_x, N = A.shape[0], u.shape[1]
-    modes = _Modes(A, Bw, contacts, n_x)
-    mode = tuple(False for _ in contacts)
+    modes = _Modes(A, Bw, elements, n_x)
+    mode = tuple(getattr(e, "initial", 0) for e in elements)
     x = np.array(x0, dtype=float)
     zs = np.empty((n_x + Bw.shape[1], N))  # z at each sample, and the mode there
-    open_at = np.zeros((len(contacts), N), dtype=bool)
+    regimes = np.zeros((len(elements), N), dtype=int)
     events: list = []
     for k in range(N):
         if k > 0:
@@ -127,56 +232,55 @@ def simulate_switched(A, Bw, C, Dw, contacts: list[Contact], u: np.ndarray, dt: 
             wb = np.concatenate([u[:, k], slope, [1.0]])
             x, mode = _advance(modes, mode, x, wa, wb, dt, (k - 1) * dt, events)
         zs[:, k] = np.concatenate([x, u[:, k], u_dot[:, k], [1.0]])
-        open_at[:, k] = mode
-    return _outputs(C, Dw, contacts, zs, open_at, dt, events, n_x)
+        regimes[:, k] = mode
+    return _outputs(C, Dw, elements, zs, regimes, dt, events)
 
 
-def _outputs(C, Dw, contacts, zs, open_at, dt, events, n_x) -> SwitchedResult:
+def _outputs(C, Dw, elements, zs, regimes, dt, events) -> SwitchedResult:
     y = np.hstack([C, Dw]) @ zs
-    forces = np.empty((len(contacts), zs.shape[1]))
-    for j, c in enumerate(contacts):
-        total = c.force @ zs
-        f = np.where(open_at[j], c.sign * total, 0.0)  # the correction of a flipped one
-        y += np.outer(c.out, f)
-        forces[j] = np.where([c.acting(o) for o in open_at[j]], total, 0.0)
-    return SwitchedResult(y, forces, open_at.sum(axis=1) * dt, events)
+    forces = np.empty((len(elements), zs.shape[1]))
+    away = np.empty(len(elements))
+    for j, e in enumerate(elements):
+        f = np.zeros(zs.shape[1])
+        for r in np.unique(regimes[j]):
+            c = e.correction(int(r))
+            if c is not None:
+                at = regimes[j] == r
+                f[at] = c @ zs[:, at]
+        y += np.outer(e.out, f)
+        forces[j] = e.reported(regimes[j], zs)
+        away[j] = np.count_nonzero(regimes[j] != getattr(e, "initial", 0)) * dt
+    return SwitchedResult(y, forces, away, events)
 
 
 def _advance(modes, mode, x, wa, wb, h, t0, events):
     """One sample step from x with inputs wa -> wb, cut at every event inside it."""
-    done = 0.0
+    done, just = 0.0, None
     for _ in range(MAX_EVENTS_PER_STEP):
         rest = h - done
         phi, g0, g1 = modes.step(mode, rest)
         x_end = phi @ x + g0 @ wa + g1 @ wb
-        hit = _first_event(modes, mode, x, wa, wb, rest, x_end)
+        hit = _first_event(modes, mode, x, wa, wb, rest, x_end, just)
         if hit is None:
             return x_end, mode
         tau, j = hit
         w_tau = wa + (wb - wa) * (tau / rest)
         phi, g0, g1 = _foh(*modes.matrices(mode), tau)
+        e = modes.elements[j]
+        new = e.after(mode[j], np.concatenate([x_end, wb]))  # the side it crossed to
         x = phi @ x + g0 @ wa + g1 @ w_tau
-        wa, done = w_tau, done + tau
-        mode = tuple(not o if i == j else o for i, o in enumerate(mode))
-        c = modes.contacts[j]
-        events.append((t0 + done, c.name, c.acting(mode[j])))
-    raise AnalysisInputError(f"more than {MAX_EVENTS_PER_STEP} contact changes in one step "
-                             f"at t = {t0:.6g} s: a contact chatters on its threshold; "
-                             "accepted: a smaller time step")
+        wa, done, just = w_tau, done + tau, j
+        mode = tuple(new if i == j else r for i, r in enumerate(mode))
+        events.append((t0 + done, e.name, new))
+    raise AnalysisInputError(f"more than {MAX_EVENTS_PER_STEP} changes of a contact, stop or "
+                             f"damper in one step at t = {t0:.6g} s: an element chatters on "
+                             "its threshold; accepted: a smaller time step")
 
 
-def _switch(c: Contact, flipped: bool, z: np.ndarray) -> float:
-    """Positive while the contact stays as it is, crossing zero when it changes."""
-    if c.acting(flipped):
-        return c.force @ z
-    return -min(c.spring @ z, c.force @ z)
-
-
-def _first_event(modes, mode, x, wa, wb, h, x_end):
-    """(tau, contact) of the earliest change within (0, h], or None."""
-    z_end = np.concatenate([x_end, wb])
-    crossed = [j for j, c in enumerate(modes.contacts)
-               if not c.fixed and _switch(c, mode[j], z_end) < 0]
+def _first_event(modes, mode, x, wa, wb, h, x_end, just=None):
+    """(tau, element) of the earliest change within (0, h], or None; ``just``: the element
+    that changed at the start (it sits on its threshold: only a later crossing counts)."""
+    crossed = modes.crossed(mode, np.concatenate([x_end, wb]))
     if not crossed:
         return None
     A, Bw = modes.matrices(mode)
@@ -189,12 +293,12 @@ def _first_event(modes, mode, x, wa, wb, h, x_end):
 
     best = None
     for j in crossed:
-        c = modes.contacts[j]
+        e = modes.elements[j]
 
-        def g(tau, c=c, j=j):
-            return _switch(c, mode[j], np.concatenate([state(tau), wa + (wb - wa) * (tau / h)]))
+        def g(tau, e=e, j=j):
+            return e.switch(mode[j], np.concatenate([state(tau), wa + (wb - wa) * (tau / h)]))
 
-        start = g(0.0)
+        start = 0.0 if j == just else g(0.0)
         if start < 0.0:  # already past its threshold: change now
             tau = 0.0
         else:

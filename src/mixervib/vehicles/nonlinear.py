@@ -19,7 +19,7 @@ import numpy as np
 
 from mixervib.errors import AnalysisInputError, suggest
 from mixervib.linear.engine import first_order
-from mixervib.linear.switched import Contact, simulate_switched
+from mixervib.linear.switched import Contact, Damper, simulate_switched
 from mixervib.linear.time import (
     TimeResponse,
     _checked_grid,
@@ -33,7 +33,7 @@ NONLINEAR_MAX_STEPS = 1_000_000
 within about half a minute."""
 ELEMENTS = ("lift-off", "stops", "dampers", "friction", "saturation")
 """The nonlinear elements of issue 15, in the order of the command line's list."""
-BUILT = ("lift-off", "stops")
+BUILT = ("lift-off", "stops", "dampers")
 
 
 def parse_elements(text: str) -> tuple[str, ...]:
@@ -112,6 +112,25 @@ def _stops(car) -> list[tuple]:
     return out
 
 
+def _dampers(car) -> list[tuple]:
+    """(name, link, breaks, rates, linear c) of every asymmetric damper in the file: up_c
+    above v = 0, down_c below, blow_off_c beyond +-blow_off_v (v the rate its part rises
+    at relative to its parent)."""
+    spec = getattr(car, "spec", None)
+    out = []
+    for k in (spec.links if spec is not None else ()):
+        v = spec.values
+        if f"{k.name}.up_c" not in v:
+            continue
+        up, down, c = v[f"{k.name}.up_c"], v[f"{k.name}.down_c"], v.get(f"{k.name}.c", 0.0)
+        if f"{k.name}.blow_off_v" in v:
+            vb, cb = v[f"{k.name}.blow_off_v"], v[f"{k.name}.blow_off_c"]
+            out.append((f"{k.key}.damper", k, (-vb, 0.0, vb), (cb, down, up, cb), c))
+        else:
+            out.append((f"{k.key}.damper", k, (0.0,), (down, up), c))
+    return out
+
+
 def _rise_row(car, link) -> np.ndarray:
     """The Yq row of the link's part end rising relative to its parent end, m."""
     model = car.model
@@ -139,10 +158,21 @@ def contacts_of(car, elements) -> tuple:
             row = sign * _rise_row(car, link)  # the stop's closing travel
             cols.append(-row)  # its force pushes the closing travel back
             specs.append(("stop", name, row, (gap, k, c)))
+    if "dampers" in elements:
+        for name, link, breaks, rates, c in _dampers(car):
+            row = _rise_row(car, link)  # its force resists its part rising
+            cols.append(-row)
+            specs.append(("damper", name, row, (breaks, rates, c)))
     fo = _augmented(model, np.array(cols).T.reshape(n_dof, len(cols)))
     E = fo.B[:n_dof, :m]  # q' = x2 + E u
     contacts = []
     for j, (kind, name, r, extra) in enumerate(specs):
+        if kind == "damper":
+            breaks, rates, c = extra
+            velocity = np.concatenate([np.zeros(n_dof), r, r @ E, np.zeros(m), [0.0]])
+            contacts.append(Damper(name, velocity, breaks, rates, c, fo.B[:, m + j],
+                                   fo.D[:, m + j]))
+            continue
         if kind == "tyre":
             spring = np.concatenate([model.Yq[r], np.zeros(n_dof), model.Y0[r], np.zeros(m),
                                      [extra]])
@@ -177,15 +207,15 @@ class NonlinearResponse(TimeResponse):
     events: tuple = ()
 
     def to_dict(self) -> dict:
-        def kind(name, acting):
+        def kind(name, regime):
             if name.startswith("road_"):
-                return "touchdown" if acting else "lift-off"
-            return "impact" if acting else "release"
+                return "lift-off" if regime else "touchdown"
+            return "impact" if regime else "release"
 
         return {**super().to_dict(), "lift_off_s": dict(self.lift_off_s),
                 "stop_impacts": dict(self.stop_impacts),
-                "events": [{"t_s": t, "item": n, "event": kind(n, a)}
-                           for t, n, a in self.events]}
+                "events": [{"t_s": t, "item": n, "event": kind(n, r)}
+                           for t, n, r in self.events if not n.endswith(".damper")]}
 
 
 def simulate_nonlinear(car, t_s, inputs: Mapping, outputs: str | Sequence[str] | None = None,
@@ -221,10 +251,10 @@ def simulate_nonlinear(car, t_s, inputs: Mapping, outputs: str | Sequence[str] |
     rows = [res.forces[loads.index(o)] if o in loads else res.y[list(ss.outputs).index(o)]
             for o in names]
     units = tuple("N" if o in loads else ss.output_units[ss.output_index(o)] for o in names)
-    impacts = {c.name: {"count": sum(1 for _, n, a in res.events if n == c.name and a),
+    impacts = {c.name: {"count": sum(1 for _, n, r in res.events if n == c.name and r),
                         "peak_force_n": float(res.forces[j].max()),
                         "closed_s": float(res.open_s[j])}
-               for j, c in enumerate(contacts) if c.added}
+               for j, c in enumerate(contacts) if getattr(c, "added", False)}
     return NonlinearResponse(t, np.array(rows), tuple(names), units, u, tuple(ss.inputs),
                              lift_off_s={ty.input: float(s) for ty, s in
                                          zip(car.tyres(), res.open_s[:n_t], strict=True)},

@@ -58,6 +58,7 @@ QUANTITIES = {
     "track": Quantity("track", "m", "m", {"mm": 1e-3}, 0.0, 4.0),
     "radius": Quantity("radius", "m", "m", {"mm": 1e-3}, 0.0, 10.0),
     "gap": Quantity("gap", "m", "m", {"mm": 1e-3}, 0.0, 1.0),
+    "velocity": Quantity("velocity", "m_s", "m/s", {"mm_s": 1e-3}, 0.0, 20.0),
     "stiffness": Quantity("stiffness", "n_m", "N/m",
                           {"n_mm": 1e3, "kn_m": 1e3, "kn_mm": 1e6, "mn_m": 1e6}, 0.0, 1.0e11),
     "damping": Quantity("damping", "n_s_m", "N s/m",
@@ -94,8 +95,19 @@ for _way, _moves in (("up", "its part moves up towards"), ("down", "its part mov
         f"{_way}_stop_k2": ("stiffness", f"the stiffness the {_way} stop's second stage adds "
                                          "(progressive)"),
     })
+STEMS.update({
+    "up_c": ("damping", "damping while its part moves up relative to its parent (an axle's "
+                        "bound, a seat's rebound); the linear model keeps c"),
+    "down_c": ("damping", "damping while its part moves down relative to its parent (an "
+                          "axle's rebound)"),
+    "blow_off_v": ("velocity", "the damper's blow-off: above this speed either way its rate "
+                               "drops to blow_off_c"),
+    "blow_off_c": ("damping", "the damper's rate above its blow-off speed"),
+})
 STOP_STEMS = tuple(k for k in STEMS if "_stop_" in k)
 """Stems of the stops a spring and damper link may carry (nonlinear, issue 15)."""
+DAMPER_STEMS = ("up_c", "down_c", "blow_off_v", "blow_off_c")
+"""Stems of a link's asymmetric damper (nonlinear, issue 15)."""
 """The stems a key may start with; the rest of the key is its unit suffix."""
 
 _SUFFIXES = sorted({s for q in QUANTITIES.values() for s in q.suffixes()}, key=len,
@@ -139,6 +151,8 @@ PLAUSIBLE = {
     ("link", "k"): (1.0e3, 1.0e8),  # a seat spring to a bearing
     ("link", "c"): (0.0, 2.0e5),
     ("anti_roll_bar", "k_roll"): (0.0, 5.0e6),
+    ("link", "up_c"): (0.0, 2.0e5), ("link", "down_c"): (0.0, 2.0e5),
+    ("link", "blow_off_v"): (0.05, 5.0), ("link", "blow_off_c"): (0.0, 2.0e5),
     **{("link", f"{w}_stop_{q}"): r for w in ("up", "down")
        for q, r in (("k", (1.0e3, 1.0e9)), ("k2", (1.0e3, 1.0e9)), ("c", (0.0, 2.0e5)),
                     ("gap", (1.0e-3, 0.3)), ("gap2", (1.0e-3, 0.4)))},

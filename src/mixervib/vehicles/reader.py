@@ -17,7 +17,9 @@ from pathlib import Path
 
 from mixervib.errors import ImplausibleParameterWarning, ParameterError, suggest
 from mixervib.files import read_text_file
+from mixervib.vehicles.items import check_link_items
 from mixervib.vehicles.quantities import (
+    DAMPER_STEMS,
     PLAUSIBLE,
     QUANTITIES,
     STEMS,
@@ -45,7 +47,7 @@ PART_STEMS = {"rigid": ("mass", "x", "y", "z", "pitch_inertia", "roll_inertia"),
               "axle": ("mass", "x", "y", "z", "roll_inertia"),
               "mass": ("mass", "x", "y", "z")}
 LINK_STEMS = {"tyre": ("k", "c", "x", "y", "track"),
-              "link": ("k", "c", "x", "y", "track") + STOP_STEMS,
+              "link": ("k", "c", "x", "y", "track") + STOP_STEMS + DAMPER_STEMS,
               "anti_roll_bar": ("k_roll",)}
 PAYLOAD_STEMS = ("x", "y", "z", "pitch_radius_of_gyration", "roll_radius_of_gyration")
 TEXT_KEYS = {"part": ("type", "description", "on"),
@@ -266,7 +268,7 @@ def _links(r: _Reader, parts: list[Part], raw_links, spatial: bool) -> list[Link
             if stem not in nums:
                 q = QUANTITIES[STEMS[stem][0]]
                 r.fail(f"{path}: no {stem}; accepted: {stem}_{q.si} = a number ({q.unit})")
-        _check_stops(r, path, nums)
+        check_link_items(r.fail, path, nums, r.values)
         if ltype == "anti_roll_bar" and not spatial:
             r.fail(f"{path}: an anti-roll bar acts in roll; accepted in a vehicle of kind "
                    "'spatial'")
@@ -299,22 +301,6 @@ def _links(r: _Reader, parts: list[Part], raw_links, spatial: bool) -> list[Link
                                      else None),
                             nums.get("track"), str(texts.get("description", ""))))
     return out
-
-
-def _check_stops(r: _Reader, path: str, nums: dict) -> None:
-    """A stop needs its gap and its stiffness; a second stage, a larger gap."""
-    for way in ("up", "down"):
-        have = {s.removeprefix(f"{way}_stop_") for s in nums if s.startswith(f"{way}_stop_")}
-        for need, given in (("gap", "k"), ("k", "gap"), ("gap2", "k2"), ("k2", "gap2"),
-                            ("gap", "gap2")):
-            if given in have and need not in have:
-                r.fail(f"{path}: {way}_stop_{given} without {way}_stop_{need}; accepted: a "
-                       f"stop's gap with its stiffness (and a second stage's gap2 with k2)")
-        if "gap2" in have and r.values[nums[f"{way}_stop_gap2"]] <= \
-                r.values[nums[f"{way}_stop_gap"]]:
-            r.fail(f"{path}.{way}_stop_gap2 = {r.values[nums[f'{way}_stop_gap2']]:g} m is not "
-                   f"beyond {way}_stop_gap = {r.values[nums[f'{way}_stop_gap']]:g} m; "
-                   "accepted: the second stage further out")
 
 
 def _forces(r: _Reader, table, parts: list[Part]) -> list[ForceInput]:

@@ -52,9 +52,11 @@ def _loaded(name, t, case):
     return M, xg, yg, zg, J, I_
 
 
-def reference_model(text: str, case: str = "full", *, stops: bool = False):
+def reference_model(text: str, case: str = "full", *, stops: bool = False,
+                    links: bool = False):
     """``(dofs, M, C, K, F0, inputs)`` of the vehicle file ``text``; ``stops``: instead,
-    every stop stage as ``(name, direction, d, gap, k, c)`` (d over the same DOFs)."""
+    every stop stage as ``(name, direction, d, gap, k, c)``; ``links``: every spring and
+    damper link as ``{name: (d, table)}`` (d over the same DOFs)."""
     doc = tomllib.loads(text)
     spatial = doc["vehicle"]["kind"] == "spatial"
     parts = _parts(doc)
@@ -103,6 +105,10 @@ def reference_model(text: str, case: str = "full", *, stops: bool = False):
         C += link.get("c_n_s_m", 0.0) * np.outer(d, d)
     if stops:
         return _stops(parts, idx, vec, n)
+    if links:
+        return {f"{parts[name][0]}.{key}" + ("" if side is None else f".{side}"): (d, link)
+                for kind, name, key, link, side, _, d in _links(parts, idx, vec, n)
+                if kind == "link"}
     return dofs, np.diag(masses), C, K, np.array(cols).T, inputs
 
 

@@ -221,3 +221,58 @@ def test_bad_nonlinear_items_are_one_line(edit, message):
     with pytest.raises(ParameterError, match=message) as err:
         read_vehicle_text(text.replace(edit[0], edit[1], 1), "t.toml")
     assert "\n" not in str(err.value)
+
+
+def _energy_imbalance(name, elements, h, dt=5e-5, T=0.8):
+    """max |T + V + dissipated - input work - the elements' work| over the record, over the
+    total work: M q'' + C q' + K q = F0 u + F1 u' + G f times q', integrated (trapezoid;
+    the input's slope term exactly, q' F1 s over a step being s F1 dq)."""
+    from mixervib.linear.switched import simulate_switched
+    from mixervib.linear.time import _initial_state
+    from mixervib.vehicles.nonlinear import contacts_of
+
+    car = load_vehicle(name)
+    ss, model = car.state_space(), car.model
+    t = time_grid(T, dt)
+    v0, length = 30 / 3.6, 0.8  # a smooth hump (no slope jump where it starts and ends)
+    hump = lambda tt: np.where((tt > 0) & (tt < length / v0), h * 0.5 * (  # noqa: E731
+        1 - np.cos(2 * np.pi * np.clip(tt, 0, length / v0) * v0 / length)), 0.0)
+    u = assemble_inputs(ss, t, {"road": hump}, v0)
+    fo, els = contacts_of(car, elements)
+    m, n = u.shape[0], len(model.dofs)
+    Bw = np.hstack([fo.B[:, :m], np.zeros((fo.B.shape[0], m + 1))])
+    Dw = np.hstack([fo.D[:, :m], fo.D_dot[:, :m], np.zeros((fo.D.shape[0], 1))])
+    res = simulate_switched(fo.A, Bw, fo.C, Dw, els, u, dt, _initial_state(ss, None, None, u),
+                            np.gradient(u, dt, axis=1))
+    assert res.events  # the elements did act
+    q = res.states[:n]
+    v = res.states[n:2 * n] + fo.B[:n, :m] @ u
+    G = np.array([model.M @ e.state[n:2 * n] for e in els]).T
+
+    def integral(p):
+        return np.concatenate([[0.0], np.cumsum(0.5 * (p[1:] + p[:-1]) * dt)])
+
+    slope = np.diff(u, axis=1) / dt
+    f1 = np.concatenate([[0.0], np.cumsum(np.einsum("it,it->t", slope,
+                                                    model.F1.T @ np.diff(q, axis=1)))])
+    p_u = np.einsum("it,it->t", v, model.F0 @ u)
+    p_f = np.einsum("it,it->t", v, G @ res.corrections)
+    stored = (0.5 * np.einsum("it,ij,jt->t", v, model.M, v)
+              + 0.5 * np.einsum("it,ij,jt->t", q, model.K, q))
+    dissipated = integral(np.einsum("it,ij,jt->t", v, model.C, v))
+    balance = stored + dissipated - integral(p_u) - f1 - integral(p_f)
+    work = integral(np.abs(p_u))[-1] + np.abs(f1).max() + integral(np.abs(p_f))[-1]
+    return np.abs(balance).max() / work
+
+
+@pytest.mark.parametrize("name, elements, height", [
+    ("typical-halfcar", ("lift-off",), 0.15),
+    ("mixer-6x4", ("stops", "dampers"), 0.16),
+])
+def test_energy_balance(name, elements, height):
+    """Kinetic + potential + dissipated = the road's work + the elements' work, to 1e-6 of
+    the work (at 20 kHz: the check's trapezoid is the limit, the integrator is exact). Not
+    with the mixers' damped tyres lifting off: a damped tyre touching down takes a force
+    step c v, which a sampled quadrature resolves to O(dt) only (measured 1e-5 at 10 kHz);
+    that case is checked against Radau above."""
+    assert _energy_imbalance(name, elements, height) < 1e-6

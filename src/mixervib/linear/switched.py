@@ -141,6 +141,8 @@ class SwitchedResult:
     forces: np.ndarray  # (elements, samples): the element's force, N
     open_s: np.ndarray  # time each element spent flipped (a tyre off, a stop closed), s
     events: list = field(default_factory=list)  # (time s, element, regime after it)
+    states: np.ndarray | None = None  # (states, samples)
+    corrections: np.ndarray | None = None  # (elements, samples): each one's f, N
 
 
 class _Modes:
@@ -239,9 +241,10 @@ def simulate_switched(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
 def _outputs(C, Dw, elements, zs, regimes, dt, events) -> SwitchedResult:
     y = np.hstack([C, Dw]) @ zs
     forces = np.empty((len(elements), zs.shape[1]))
+    corrections = np.zeros((len(elements), zs.shape[1]))
     away = np.empty(len(elements))
     for j, e in enumerate(elements):
-        f = np.zeros(zs.shape[1])
+        f = corrections[j]
         for r in np.unique(regimes[j]):
             c = e.correction(int(r))
             if c is not None:
@@ -250,7 +253,7 @@ def _outputs(C, Dw, elements, zs, regimes, dt, events) -> SwitchedResult:
         y += np.outer(e.out, f)
         forces[j] = e.reported(regimes[j], zs)
         away[j] = np.count_nonzero(regimes[j] != getattr(e, "initial", 0)) * dt
-    return SwitchedResult(y, forces, away, events)
+    return SwitchedResult(y, forces, away, events, zs[:C.shape[1]], corrections)
 
 
 def _advance(modes, mode, x, wa, wb, h, t0, events):

@@ -30,8 +30,10 @@ from scipy.linalg import expm
 from scipy.optimize import brentq
 
 from mixervib.errors import AnalysisInputError
+from mixervib.linear.modal_time import hold_coefficients, modal_form
 
 MAX_EVENTS_PER_STEP = 16  # more is an element chattering on its threshold
+MODAL_COND_LIMIT = 1e6  # a mode's eigenvectors below this: its part-steps in modal form
 
 
 @dataclass(frozen=True)
@@ -74,7 +76,7 @@ class Contact:
 
     def reported(self, regimes: np.ndarray, zs: np.ndarray) -> np.ndarray:
         """Its force at the samples (0 where it does not act), N."""
-        acting = np.array([self.acting(r) for r in regimes])
+        acting = regimes == 1 if self.added else regimes == 0
         return np.where(acting, self.force @ zs, 0.0)
 
 
@@ -127,9 +129,9 @@ class Damper:
         return regime - 1 if abs(v - lo) < abs(hi - v) else regime + 1
 
     def reported(self, regimes: np.ndarray, zs: np.ndarray) -> np.ndarray:
-        v = self.velocity @ zs
-        return np.array([self.rates[r] * vk + self._intercept(r)
-                         for r, vk in zip(regimes, v, strict=True)])
+        rates = np.asarray(self.rates)
+        intercepts = np.array([self._intercept(r) for r in range(len(self.rates))])
+        return rates[regimes] * (self.velocity @ zs) + intercepts[regimes]
 
 
 @dataclass
@@ -190,6 +192,33 @@ class _Modes:
                 A += np.outer(e.state, c[:self.n_x])
                 Bw += np.outer(e.state, c[self.n_x:])
         return A, Bw
+
+    def state_at(self, mode, x, wa, wb, h: float, tau: float) -> np.ndarray:
+        """x(tau) from x in ``mode``, the input going linearly from wa (0) to wb (h): in
+        the mode's modal form (the exact solution mode by mode, no matrix exponential)
+        where its eigenvectors are well conditioned, else by the exponential."""
+        if tau <= 0.0:
+            return x
+        w_tau = wa + (wb - wa) * (tau / h)
+        if h == tau and (mode, h) in self._cache:
+            phi, g0, g1 = self._cache[(mode, h)]
+            return phi @ x + g0 @ wa + g1 @ w_tau
+        form = self._modal(mode)
+        if form is None:
+            phi, g0, g1 = _foh(*self.matrices(mode), tau)
+            return phi @ x + g0 @ wa + g1 @ w_tau
+        V, Vinv, VB, ev = form
+        e, c0, c1 = hold_coefficients(ev, tau)
+        ba, bt = VB @ wa, VB @ w_tau
+        return (V @ (e * (Vinv @ x) + c0 * ba + c1 * (bt - ba))).real
+
+    def _modal(self, mode):
+        key = ("modal", mode)
+        if key not in self._cache:
+            A, Bw = self.matrices(mode)
+            mf = modal_form(A, MODAL_COND_LIMIT)
+            self._cache[key] = None if mf is None else (mf.V, mf.Vinv, mf.Vinv @ Bw, mf.ev)
+        return self._cache[key]
 
     def step(self, mode, h: float):
         """(Phi, G0, G1) of the exact first-order-hold step of length h in ``mode``."""
@@ -261,17 +290,19 @@ def _advance(modes, mode, x, wa, wb, h, t0, events):
     done, just = 0.0, None
     for _ in range(MAX_EVENTS_PER_STEP):
         rest = h - done
-        phi, g0, g1 = modes.step(mode, rest)
-        x_end = phi @ x + g0 @ wa + g1 @ wb
+        if done == 0.0:
+            phi, g0, g1 = modes.step(mode, rest)
+            x_end = phi @ x + g0 @ wa + g1 @ wb
+        else:
+            x_end = modes.state_at(mode, x, wa, wb, rest, rest)
         hit = _first_event(modes, mode, x, wa, wb, rest, x_end, just)
         if hit is None:
             return x_end, mode
         tau, j = hit
         w_tau = wa + (wb - wa) * (tau / rest)
-        phi, g0, g1 = _foh(*modes.matrices(mode), tau)
         e = modes.elements[j]
         new = e.after(mode[j], np.concatenate([x_end, wb]))  # the side it crossed to
-        x = phi @ x + g0 @ wa + g1 @ w_tau
+        x = modes.state_at(mode, x, wa, wb, rest, tau)
         wa, done, just = w_tau, done + tau, j
         mode = tuple(new if i == j else r for i, r in enumerate(mode))
         events.append((t0 + done, e.name, new))
@@ -286,13 +317,8 @@ def _first_event(modes, mode, x, wa, wb, h, x_end, just=None):
     crossed = modes.crossed(mode, np.concatenate([x_end, wb]))
     if not crossed:
         return None
-    A, Bw = modes.matrices(mode)
-
     def state(tau):
-        if tau <= 0.0:
-            return x
-        phi, g0, g1 = _foh(A, Bw, tau)
-        return phi @ x + g0 @ wa + g1 @ (wa + (wb - wa) * (tau / h))
+        return modes.state_at(mode, x, wa, wb, h, tau)
 
     best = None
     for j in crossed:

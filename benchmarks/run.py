@@ -240,6 +240,48 @@ def case_modes_variants(car, n_variants, repeat):
                "loop of scipy.linalg.eigh(K, M)", base, rel_error(ours[3], base[3]))
 
 
+def case_nonlinear(duration_s, repeat):
+    """mixer-6x4 on a rough road with lift-off, stops and dampers: the switched integrator
+    against solve_ivp (LSODA; Radau and BDF not timed in this row) at rtol 1e-8 on the same
+    equations written out (mixervib.vehicles.reference.nonlinear_rhs)."""
+    from scipy.integrate import solve_ivp
+
+    from mixervib.linear.time import assemble_inputs, time_grid
+    from mixervib.vehicles import load_vehicle
+    from mixervib.vehicles.catalogue import shipped_text
+    from mixervib.vehicles.nonlinear import simulate_nonlinear
+    from mixervib.vehicles.reference import damper_law, nonlinear_rhs, reference_model
+
+    car = load_vehicle("mixer-6x4")
+    t = time_grid(duration_s, 1e-3)
+    rng = np.random.default_rng(7)
+    x = np.cumsum(rng.normal(size=t.size)) * 3e-4  # a rough random road under the steer tyre
+    x -= np.linspace(0.0, x[-1], x.size)
+    road = {"road": lambda tt: np.interp(tt, t, x)}
+    v = 50 / 3.6
+    elements = ("lift-off", "stops", "dampers")
+    ours = timed(lambda: simulate_nonlinear(car, t, road, ["seat_disp"], speed_m_s=v,
+                                            elements=elements).y, max(1, repeat // 3))
+    text = shipped_text("mixer-6x4")
+    links = reference_model(text, "full", links=True)
+    dampers = [(d, tab["c_n_s_m"], damper_law(tab)) for d, tab in links.values()
+               if "up_c_n_s_m" in tab]
+    u = assemble_inputs(car.state_space(), t, road, v)
+    rhs, _ = nonlinear_rhs(car, t, u, reference_model(text, "full", stops=True), dampers)
+    n, seat = len(car.dofs), car.dofs.index("seat")
+
+    def base_fn():
+        sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(2 * n), method="LSODA", rtol=1e-8,
+                        atol=1e-11, t_eval=t, max_step=1e-3)
+        return sol.y[seat][None]
+
+    base = timed(base_fn, 1)
+    peak = np.abs(base[3]).max()
+    return row(f"nonlinear, mixer-6x4 with lift-off, stops, dampers, {duration_s:g} s at 1 kHz",
+               ours, "scipy solve_ivp (LSODA, rtol 1e-8)", base,
+               float(np.abs(ours[3] - base[3]).max() / peak))
+
+
 STREAM_SCRIPT = """
 import os, resource, time
 os.environ["OPENBLAS_NUM_THREADS"] = "1"
@@ -442,6 +484,9 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=1_000_000)
     ap.add_argument("--variants", type=int, default=1000)
     ap.add_argument("--mode-variants", type=int, default=10_000)
+    ap.add_argument("--nonlinear-s", type=float, default=5.0,
+                    help="length of the nonlinear row's record, s (the issue's is 60; "
+                         "solve_ivp takes about 4 s a second of it, twice)")
     ap.add_argument("--only", nargs="*", metavar="WORD",
                     help="run only the cases whose label contains one of these words")
     args = ap.parse_args(argv)
@@ -469,6 +514,7 @@ def main(argv=None) -> int:
                                                           args.repeat)),
         *[(f"{name}: {what}", make) for name in ("mixer-8x4", "mixer-6x4-3d")
           for what, make in _vehicle_cases(name, args, roofs)],
+        ("nonlinear", lambda: case_nonlinear(args.nonlinear_s, args.repeat)),
         ("import", case_import),
         ("streamed record", lambda: case_stream(10 * args.steps)),
         ("study throughput", lambda: case_study_throughput(args.repeat)),

@@ -17,6 +17,7 @@ from mixervib.linear import signals
 from mixervib.linear.time import assemble_inputs, time_grid
 from mixervib.vehicles import load_vehicle
 from mixervib.vehicles.nonlinear import parse_elements, simulate_nonlinear, tyre_load_name
+from mixervib.vehicles.reference import damper_law, nonlinear_rhs
 
 
 def _bump(h):
@@ -37,56 +38,13 @@ def test_no_tyre_off_the_ground_is_the_linear_engine(name):
         assert np.max(np.abs(nl.y - lin.y) / scale) < 1e-9
 
 
-def _damper_law(table):
-    """F(v) of an asymmetric damper, written out from its file table (v: its part rising)."""
-    up, down = table["up_c_n_s_m"], table["down_c_n_s_m"]
-    vb, cb = table.get("blow_off_v_m_s", np.inf), table.get("blow_off_c_n_s_m", 0.0)
-
-    def force(v):
-        if v > vb:
-            return up * vb + cb * (v - vb)
-        if v < -vb:
-            return -down * vb + cb * (v + vb)
-        return (up if v > 0 else down) * v
-    return force
-
-
 def _radau(car, t, u, stops=(), dampers=()):
-    """M q'' + C q' + K q = F0 u + F1 u' + sum d (F_actual - F_linear) for each tyre, with
-    F_actual = max(0, P + k (u - z) + c (u' - z')) while P + k (u - z) > 0, else 0; and
-    for each stop stage (direction s, deflection vector d, gap g): the force
-    F = max(0, k (s d.q - g) + c s d.q') while s d.q > g, pushing s d.q back."""
+    """Radau (rtol 1e-10) on :func:`mixervib.vehicles.reference.nonlinear_rhs`: the seat,
+    every tyre's load and the displacements at the samples."""
+    rhs, tyres = nonlinear_rhs(car, t, u, stops, dampers)
     m = car.model
-    Minv = np.linalg.inv(m.M)
     n = m.M.shape[0]
-    P = {r["input"]: r["load_n"] for r in car.static().to_dict()["tyres"]}
-    tyres = [(m.inputs.index(k.input), m.dofs.index(k.part), car.spec.values[f"{k.name}.k"],
-              car.spec.values.get(f"{k.name}.c", 0.0), P[k.input])
-             for k in car.spec.links if k.type == "tyre"]
     dt = t[1] - t[0]
-
-    def road(tt):
-        i = min(int(tt / dt), t.size - 2)
-        s = (u[:, i + 1] - u[:, i]) / dt
-        return u[:, i] + s * (tt - t[i]), s
-
-    def rhs(tt, s):
-        q, v = s[:n], s[n:]
-        ui, ud = road(tt)
-        f = m.F0 @ ui + m.F1 @ ud - m.K @ q - m.C @ v
-        for j, dof, k, c, p in tyres:
-            spring = p + k * (ui[j] - q[dof])
-            linear = spring + c * (ud[j] - v[dof])
-            f[dof] += (max(0.0, linear) if spring > 0 else 0.0) - linear
-        for _, sgn, d, gap, k, c in stops:
-            travel = sgn * (d @ q) - gap
-            if travel > 0:
-                f -= max(0.0, k * travel + c * sgn * (d @ v)) * sgn * d
-        for d, c, law in dampers:  # the asymmetric force in place of the linear c v
-            rate = d @ v
-            f -= (law(rate) - c * rate) * d
-        return np.concatenate([v, Minv @ f])
-
     sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(2 * n), method="Radau", rtol=1e-10,
                     atol=1e-13, t_eval=t, max_step=dt)
     q, v = sol.y[:n], sol.y[n:]
@@ -189,7 +147,7 @@ def test_asymmetric_dampers_with_stops_and_lift_off_against_radau():
     u = assemble_inputs(car.state_space(), t, road, 30 / 3.6)
     stops = reference_model(text, "full", stops=True)
     links = reference_model(text, "full", links=True)
-    dampers = [(d, tab["c_n_s_m"], _damper_law(tab)) for d, tab in links.values()
+    dampers = [(d, tab["c_n_s_m"], damper_law(tab)) for d, tab in links.values()
                if "up_c_n_s_m" in tab]
     assert len(dampers) == 3
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]

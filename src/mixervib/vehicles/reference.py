@@ -1,4 +1,4 @@
-"""An independent assembly of a vehicle file, for the tests: read with tomllib (not the
+"""An independent assembly of a vehicle file, for the tests and verify: read with tomllib (not the
 reader), kinematics and energies written out here (not the builder or the components).
 
 Each DOF is a part's bounce (at its loaded centre of gravity), pitch (nose up) and roll
@@ -156,3 +156,65 @@ def _stops(parts, idx, vec, n):
                 out.append((f"{path}.{way}_stop2", sign, d, metres(link, f"{way}_stop_gap2"),
                             link[f"{way}_stop_k2_n_m"], 0.0))
     return out
+
+
+def damper_law(table):
+    """F(v) of an asymmetric damper, written out from its file table (v: its part rising)."""
+    up, down = table["up_c_n_s_m"], table["down_c_n_s_m"]
+    vb, cb = table.get("blow_off_v_m_s", np.inf), table.get("blow_off_c_n_s_m", 0.0)
+
+    def force(v):
+        if v > vb:
+            return up * vb + cb * (v - vb)
+        if v < -vb:
+            return -down * vb + cb * (v + vb)
+        return (up if v > 0 else down) * v
+    return force
+
+
+def nonlinear_rhs(car, t, u, stops=(), dampers=()):
+    """The equations of motion of ``car`` with its tyres able to lift off, ``stops``
+    (from :func:`reference_model` with ``stops=True``) and ``dampers`` ((d, linear c,
+    law) each), written out for an ODE solver: ``(rhs(t, [q, q']), tyres)``, the road
+    ``u`` (m, N) on the samples ``t`` held linearly between them.
+
+    M q'' + C q' + K q = F0 u + F1 u' + sum d (F_actual - F_linear) for each tyre, with
+    F_actual = max(0, P + k (u - z) + c (u' - z')) while P + k (u - z) > 0, else 0; for
+    each stop stage (direction s, deflection vector d, gap g) the force
+    F = max(0, k (s d.q - g) + c s d.q') while s d.q > g, pushing s d.q back; each damper's
+    law in place of its linear c v. Tyres' k and c are read from the vehicle file's
+    numbers, not from the model's output maps; M, C, K, F0, F1 are the model's (checked
+    against :func:`reference_model` on their own).
+    """
+    m = car.model
+    Minv = np.linalg.inv(m.M)
+    n = m.M.shape[0]
+    P = {r["input"]: r["load_n"] for r in car.static().to_dict()["tyres"]}
+    tyres = [(m.inputs.index(k.input), m.dofs.index(k.part), car.spec.values[f"{k.name}.k"],
+              car.spec.values.get(f"{k.name}.c", 0.0), P[k.input])
+             for k in car.spec.links if k.type == "tyre"]
+    dt = t[1] - t[0]
+
+    def road(tt):
+        i = min(int(tt / dt), t.size - 2)
+        s = (u[:, i + 1] - u[:, i]) / dt
+        return u[:, i] + s * (tt - t[i]), s
+
+    def rhs(tt, s):
+        q, v = s[:n], s[n:]
+        ui, ud = road(tt)
+        f = m.F0 @ ui + m.F1 @ ud - m.K @ q - m.C @ v
+        for j, dof, k, c, p in tyres:
+            spring = p + k * (ui[j] - q[dof])
+            linear = spring + c * (ud[j] - v[dof])
+            f[dof] += (max(0.0, linear) if spring > 0 else 0.0) - linear
+        for _, sgn, d, gap, k, c in stops:
+            travel = sgn * (d @ q) - gap
+            if travel > 0:
+                f -= max(0.0, k * travel + c * sgn * (d @ v)) * sgn * d
+        for d, c, law in dampers:  # the asymmetric force in place of the linear c v
+            rate = d @ v
+            f -= (law(rate) - c * rate) * d
+        return np.concatenate([v, Minv @ f])
+
+    return rhs, tyres

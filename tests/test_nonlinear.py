@@ -234,3 +234,26 @@ def test_energy_balance(name, elements, height):
     step c v, which a sampled quadrature resolves to O(dt) only (measured 1e-5 at 10 kHz);
     that case is checked against Radau above."""
     assert _energy_imbalance(name, elements, height) < 1e-6
+
+
+def test_ride_time_route_with_the_nonlinear_elements():
+    """ride --nonlinear: on a smooth road at low speed no element acts and the result is the
+    linear time route's (1e-9); on a class E road the stops close and the tyres leave the
+    ground, and the JSON says so. Refused on the spectral route and with a controller."""
+    from mixervib.comfort.ride import ride
+
+    car = load_vehicle("mixer-6x4")
+    elements = ("lift-off", "stops", "dampers")
+    smooth = ride(car, "A", 20.0, method="time", duration_s=4.0, nonlinear=("lift-off",
+                                                                             "stops"))
+    linear = ride(car, "A", 20.0, method="time", duration_s=4.0)
+    assert smooth.to_dict()["stop_impacts"] and not any(
+        v["count"] for v in smooth.to_dict()["stop_impacts"].values())
+    assert smooth.axes["z"].a_w_rms == pytest.approx(linear.axes["z"].a_w_rms, rel=1e-9)
+    rough = ride(car, "E", 60.0, method="time", duration_s=2.0, nonlinear=elements).to_dict()
+    assert rough["nonlinear"] == list(elements) and max(rough["lift_off_s"].values()) > 0
+    assert any(v["count"] for v in rough["stop_impacts"].values())
+    with pytest.raises(AnalysisInputError, match="method 'time'"):
+        ride(car, "C", 60.0, nonlinear=("stops",))
+    with pytest.raises(AnalysisInputError, match="control none"):
+        ride(car, "C", 60.0, method="time", control="iff", nonlinear=("stops",))

@@ -83,8 +83,10 @@ def _ride_checks(args):
 
 def cmd_ride(args):
     from mixervib.comfort.ride import ride
+    from mixervib.vehicles.nonlinear import parse_elements
 
     _ride_checks(args)
+    elements = parse_elements(args.nonlinear)
     engine, drum = _ride_sources(args)
     coherence = None
     if args.coherence is not None:
@@ -97,7 +99,7 @@ def cmd_ride(args):
              seed=0 if args.seed is None else args.seed, control=args.control, gain=args.gain,
              method=args.method, exposure_h=args.exposure_h, gd_n0=args.gd_n0,
              engine=engine, drum=drum, speed_end_kmh=args.speed_end, profile=profile,
-             leg=args.leg, coherence=coherence)
+             leg=args.leg, coherence=coherence, nonlinear=elements)
     d = r.to_dict()
     d["plot"] = save_plot(r.plot(), args.plot) if args.plot else None
     emit(args, d, r.summary(), model)
@@ -165,6 +167,10 @@ def _ride_parser(add):
            help="IFF gain g in rad/s, or skyhook damping c in N s/m")
     choice(p, "--method", choices=METHODS, default="spectral",
            help="spectral (PSD) or time (simulated record) route")
+    p.add_argument("--nonlinear", default="none", metavar="none|all|LIST",
+                   help="time route, passive seat: nonlinear elements, none, all or a comma "
+                        "list of lift-off, stops, dampers, friction, saturation (built so "
+                        "far: lift-off, stops, dampers) [default: none]")
     number(p, "--exposure-h", unit="h", default=8.0, lo=0.0, hi=24.0, lo_open=True,
            help="hours a day for A(8) and the daily VDV")
     number(p, "--gd-n0", unit="m^3", default=None, lo=GD_N0_RANGE[0], hi=GD_N0_RANGE[1],

@@ -25,6 +25,7 @@ the vehicle gives the seat's fore-aft and lateral accelerations, they are weight
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,6 +42,7 @@ from mixervib.excitation.tracks import Coherence, TwoTrackProfile, two_track_pro
 from mixervib.linear.frequency import frequency_response
 from mixervib.linear.inputs import input_names
 from mixervib.linear.time import simulate, time_grid
+from mixervib.vehicles.nonlinear import BUILT, check_nonlinear_steps, simulate_nonlinear
 
 N_MIN = 0.011  # cycles/m
 FS_TIME_HZ = 2000.0
@@ -74,7 +76,8 @@ def ride(car, road_class: str = "C", speed_kmh: float = 60.0, *, duration_s: flo
          control: str = "none", gain: float | None = None, method: str = "spectral",
          exposure_h: float = 8.0, gd_n0: float | None = None, engine: Engine | None = None,
          drum: Drum | None = None, speed_end_kmh: float | None = None,
-         profile=None, leg: str = "seat", coherence: Coherence | None = None) -> RideResult:
+         profile=None, leg: str = "seat", coherence: Coherence | None = None,
+         nonlinear: Sequence[str] = ()) -> RideResult:
     """The driver's whole-body vibration for one road, speed and controller.
 
     Parameters
@@ -103,9 +106,14 @@ def ride(car, road_class: str = "C", speed_kmh: float = 60.0, *, duration_s: flo
         instead of the ISO 8608 class.
     coherence : Coherence, optional
         A spatial vehicle's two tracks (default: the isotropic road's).
+    nonlinear : sequence of str
+        Time route, passive seat: the nonlinear elements
+        (:data:`mixervib.vehicles.nonlinear.ELEMENTS` that are built): tyres that lift
+        off, stops, asymmetric dampers.
     """
     gain, level = _checked(method, speed_kmh, duration_s, exposure_h, control, gain, gd_n0,
                            road_class, speed_end_kmh, profile)
+    _check_nonlinear(nonlinear, method, control, duration_s)
     spatial = "road_roll" in input_names(car.state_space())
     if coherence is not None and not spatial:
         raise AnalysisInputError("coherence needs a spatial vehicle (two wheel tracks); this "
@@ -119,7 +127,7 @@ def ride(car, road_class: str = "C", speed_kmh: float = 60.0, *, duration_s: flo
     f, psd, w2 = _spectra(system, speed_kmh / 3.6, level, outs, tracks)
     run = _Run(method, road_class if gd_n0 is None else None, float(speed_kmh),
                float(duration_s), control, float(gain), float(exposure_h), level, leg,
-               None if tracks is None else tracks.describe())
+               None if tracks is None else tracks.describe(), tuple(nonlinear))
     if method == "spectral":
         return _spectral(run, system, harmonics, f, psd, w2, outs)
     return _time(run, car, system, harmonics, outs, f, w2 * psd["seat_acc"], seed,
@@ -207,6 +215,25 @@ class _Run:
     level: float
     leg: str = "seat"
     tracks: str | None = None
+    nonlinear: tuple = ()
+
+
+def _check_nonlinear(elements, method, control, duration_s) -> None:
+    """Nonlinear elements on the time route, passive seat, within the integrator's steps."""
+    if not elements:
+        return
+    unknown = [e for e in elements if e not in BUILT]
+    if unknown:
+        raise AnalysisInputError(f"nonlinear elements {', '.join(unknown)}: not built yet; "
+                                 f"accepted: {', '.join(BUILT)}")
+    if method != "time":
+        raise AnalysisInputError("nonlinear elements need method 'time' (the spectral route's "
+                                 "equivalent linearisation is not built yet)")
+    if control != "none":
+        raise AnalysisInputError(f"nonlinear elements with control {control!r}: the "
+                                 "controller's own limits (saturation) are not built yet; "
+                                 "accepted: control none")
+    check_nonlinear_steps(int((duration_s + SETTLE_S) * FS_TIME_HZ) + 1)
 
 
 def output_psds(system, v: float, level: float, outs: list[str], tracks=None):
@@ -320,7 +347,10 @@ def _time(run: _Run, car, system, harmonics, outs, f, weighted_psd, seed, speed_
     t = time_grid(run.duration_s + SETTLE_S, 1.0 / FS_TIME_HZ)
     inputs = _tyre_roads(car, t, run, speed_end_kmh, seed, gd_n0, profile, tracks)
     inputs.update(harmonic_signal(harmonics, t))
-    tr = simulate(system, t, inputs, outputs=outs)
+    if run.nonlinear:
+        tr = simulate_nonlinear(car, t, inputs, outs, elements=run.nonlinear)
+    else:
+        tr = simulate(system, t, inputs, outputs=outs)
     keep = t >= SETTLE_S
     weighted = {name: weight_signal(tr[output], FS_TIME_HZ, weighting)[keep]
                 for name, (output, weighting, _) in AXES.items() if output in outs}
@@ -338,7 +368,16 @@ def _time(run: _Run, car, system, harmonics, outs, f, weighted_psd, seed, speed_
                       float(np.std(tr["seat_disp"][keep])), defl, act,
                       100 * metrics.rms(a_w) / metrics.rms(floor), f, weighted_psd,
                       t[keep] - SETTLE_S, a_w, None if profile is not None else run.level,
-                      axes=axes, tracks=run.tracks, leg=run.leg)
+                      axes=axes, tracks=run.tracks, leg=run.leg,
+                      nonlinear=_nonlinear_summary(tr, run.nonlinear))
+
+
+def _nonlinear_summary(tr, elements) -> dict | None:
+    """What the nonlinear elements did over the record (settling included)."""
+    if not elements:
+        return None
+    return {"nonlinear": list(elements), "lift_off_s": tr.lift_off_s,
+            "stop_impacts": tr.stop_impacts}
 
 
 __all__ = ["CONTROLS", "GAIN_UNITS", "METHODS", "RideResult", "ride"]

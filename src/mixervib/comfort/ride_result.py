@@ -77,6 +77,7 @@ class RideResult(Result):
     axes: dict = field(default_factory=dict)
     tracks: str | None = None
     leg: str = "seat"
+    nonlinear: dict | None = None  # the time route's elements, lift-off and stop impacts
 
     @property
     def road_label(self) -> str:
@@ -152,6 +153,7 @@ class RideResult(Result):
             "axes": {a.name: a.to_dict() for a in self.axes.values()},
             "a_v_rms": self.a_v_rms, "governing_axis": self.governing_axis,
             "tracks": self.tracks, "leg": self.leg,
+            **({} if self.nonlinear is None else self.nonlinear),
         }
 
     def headline(self) -> str:

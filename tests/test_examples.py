@@ -81,3 +81,14 @@ def test_the_worked_example_vehicle_file(recwarn):
                  ["ride", "--road-class", "C", "--speed", "50"],
                  ["iff", "--leg", "seat", "--gain", "25"]):
         assert main([*argv, "--vehicle", path, "--json"]) == 0, argv
+
+
+def test_the_lift_off_example():
+    """examples/lift_off.py (the picture of docs/nonlinear.md): the linear tyre load goes
+    negative, the nonlinear one stops at zero, the figure draws."""
+    m = load("lift_off")
+    assert m.linear["steer_tyre_load"].min() < 0
+    assert m.nonlinear["steer_tyre_load"].min() == 0
+    assert m.nonlinear.lift_off_s["road_steer"] > 0
+    fig = m.figure()
+    assert len(fig.axes) == 2

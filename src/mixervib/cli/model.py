@@ -31,58 +31,46 @@ def _signals_epilog() -> str:
 
 
 def cmd_params(args):
-    model = load_model(args)
     if args.toml and args.json:
         raise AnalysisInputError("--toml and --json are two formats of the same output; "
                                  "accepted: one of them")
+    model = load_model(args)
     fmt = "toml" if args.toml else "json" if args.json else None
     if args.out and fmt is None:
         fmt = "json" if args.out.lower().endswith(".json") else "toml"
-    if model.vehicle is not None:
-        return _vehicle_params(args, model, fmt)
-    d = model.params.to_dict(resolved=True)
-    if fmt == "toml":
-        text = _params_toml(model)
-    elif fmt == "json":
-        text = json.dumps({**model.to_dict(), **d}, allow_nan=False)
+    d, toml, table = (_vehicle_params if model.vehicle is not None else _halfcar_params)(
+        model, fmt)
+    text = toml if fmt == "toml" else json.dumps({**model.to_dict(), **d}, allow_nan=False)
     if args.out:
         from mixervib.files import write_text
 
         write_text(args.out, text + ("\n" if fmt == "json" else ""))
         wrote(args.out)
-        return
-    if fmt == "toml":
+    elif fmt == "toml":
         sys.stdout.write(text)
-        return
+    else:
+        emit(args, d, table(), model)
+
+
+def _halfcar_params(model, fmt):
+    """The half-car's parameters (SI), their TOML file and their table."""
     from mixervib.params import SPECS
 
-    table = "\n".join(f"{s.name:<5} = {d[s.name]:<14.6g} {s.unit:<7} {s.description}"
-                      for s in SPECS)
-    emit(args, d, table, model)
+    d = model.params.to_dict(resolved=True)
+    return d, _params_toml(model) if fmt == "toml" else None, lambda: "\n".join(
+        f"{s.name:<5} = {d[s.name]:<14.6g} {s.unit:<7} {s.description}" for s in SPECS)
 
 
-def _vehicle_params(args, model, fmt):
+def _vehicle_params(model, fmt):
     """A vehicle's numbers: the dotted names --set takes, SI; as TOML, the vehicle file."""
-    from mixervib.files import write_text
     from mixervib.vehicles.writer import to_toml
 
     car = model.car
-    d = car.parameters()
-    if fmt == "toml":
-        text = to_toml(car.spec, f"written by mixervib params from {model.describe()}")
-    elif fmt == "json":
-        text = json.dumps({**model.to_dict(), **d}, allow_nan=False)
-    if args.out:
-        write_text(args.out, text + ("\n" if fmt == "json" else ""))
-        wrote(args.out)
-        return
-    if fmt == "toml":
-        sys.stdout.write(text)
-        return
-    info = car.spec.info
-    table = "\n".join(f"{n:<40} = {v:<14.6g} {info[n].unit:<8} {info[n].description}"
-                      for n, v in d.items())
-    emit(args, d, table, model)
+    d, info = car.parameters(), car.spec.info
+    toml = (to_toml(car.spec, f"written by mixervib params from {model.describe()}")
+            if fmt == "toml" else None)
+    return d, toml, lambda: "\n".join(
+        f"{n:<40} = {v:<14.6g} {info[n].unit:<8} {info[n].description}" for n, v in d.items())
 
 
 def _params_toml(model) -> str:
@@ -246,21 +234,26 @@ def _warn(text: str):
 
 def _run_simulation(car, t, inputs, output, ex, elements, loads):
     """The linear engine, or (a tyre's load asked, or nonlinear elements) the switched one;
-    on the linear route a warning where a tyre's total load would go negative."""
+    on the linear route a warning where a tyre's total load would go negative (its tyre
+    forces from the same run)."""
     from mixervib.linear.time import simulate
-    from mixervib.vehicles.nonlinear import lift_off_warning, simulate_nonlinear
+    from mixervib.vehicles.nonlinear import (
+        lift_off_warning,
+        simulate_nonlinear,
+        tyre_force_names,
+    )
 
+    outputs = [output] + [f for f in tyre_force_names(car) if f != output]
     if elements or output in loads:
-        tr = simulate_nonlinear(car, t, inputs, output, speed_m_s=ex.speed_m_s,
+        tr = simulate_nonlinear(car, t, inputs, outputs, speed_m_s=ex.speed_m_s,
                                 elements=elements)
     else:
-        tr = simulate(car.state_space(), t, inputs, outputs=output, speed_m_s=ex.speed_m_s,
+        tr = simulate(car.state_space(), t, inputs, outputs=outputs, speed_m_s=ex.speed_m_s,
                       hold=ex.hold)
-    if not elements:
-        warning = lift_off_warning(car, t, inputs, speed_m_s=ex.speed_m_s, hold=ex.hold)
-        if warning:
-            _warn(warning)
-    return tr
+    warning = None if elements else lift_off_warning(car, tr)
+    if warning:
+        _warn(warning)
+    return tr.select([output])
 
 
 def cmd_equations(args):

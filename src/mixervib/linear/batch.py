@@ -25,16 +25,18 @@ the Jacobi kernel (measured: 1.5 against 3.0 us a matrix at 6 x 6, even at 10 x 
 against 17.5 us at 17 x 17, one core)."""
 
 
-def stacked_matrices(car, values: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+def stacked_matrices(car, values: Mapping[str, np.ndarray], n: int | None = None
+                     ) -> dict[str, np.ndarray]:
     """M, C, K, F0, F1 and the output maps of ``car``'s model for every variant.
 
     ``values`` maps parameter names to arrays (one entry per variant); the others keep
-    ``car``'s values. The vehicle turns them into its model's coefficients
-    (``car.coefficient_env``: the half-car's parameters as they are, a vehicle file's
-    through its load case and lever arms). Returns arrays of shape (n_variants, rows, cols).
+    ``car``'s values; ``n``, the number of variants, is needed only when ``values`` is
+    empty. The vehicle turns them into its model's coefficients (``car.coefficient_env``:
+    the half-car's parameters as they are, a vehicle file's through its load case and
+    lever arms). Returns arrays of shape (n_variants, rows, cols).
     """
     sym = car.symbolic_model()
-    sizes = {np.asarray(v).shape for v in values.values()}
+    sizes = {np.asarray(v).shape for v in values.values()} | ({(n,)} if n is not None else set())
     if len(sizes) != 1 or len(next(iter(sizes))) != 1:
         raise AnalysisInputError("variant values must be 1-D arrays of one common length")
     (nv,) = next(iter(sizes))

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import linalg
@@ -122,6 +122,12 @@ class TimeResponse(Result):
 
     def __getitem__(self, output: str) -> np.ndarray:
         return self.y[lookup("output", output, self.outputs)]
+
+    def select(self, outputs: Sequence[str]) -> TimeResponse:
+        """The same response with only ``outputs`` (names), in that order."""
+        rows = [lookup("output", o, self.outputs) for o in outputs]
+        return replace(self, y=self.y[rows], outputs=tuple(self.outputs[r] for r in rows),
+                       output_units=tuple(self.output_units[r] for r in rows))
 
     def settling_time(self, output: str | None = None, band: float = 0.02,
                       reference: str = "auto") -> float | None:

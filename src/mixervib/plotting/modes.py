@@ -49,16 +49,25 @@ def mode_shapes(result, modes=None, scale=0.6, ncols=3, ax=None):
             ax.plot([x], [rest_y[name] + s * v], "o", ms=8, label=name)
             anchor = rest_y["body"] + s * body(x) if name in ("engine", "seat") else -0.6
             ax.plot([x, x], [anchor, rest_y[name] + s * v], color="0.5", lw=0.8)
-        ax.set_title(f"mode {r + 1}: {result.omega_rad_s[r]:.4g} rad/s "
-                     f"({result.f_hz[r]:.3g} Hz)\n{result.dominant_dofs[r]}", fontsize=9)
         ax.set_ylim(-1.4, 3.0)
-        ax.set_xlabel("position ahead of G (m)", fontsize=8)
-        ax.set_yticks([])
-        ax.tick_params(labelsize=7)
-    for ax in flat[len(modes):]:
+        _label(ax, result, r, "position ahead of G (m)")
+    return _finish(fig, flat, len(modes), 6)
+
+
+def _label(ax, result, r: int, xlabel: str):
+    ax.set_title(f"mode {r + 1}: {result.omega_rad_s[r]:.4g} rad/s "
+                 f"({result.f_hz[r]:.3g} Hz)\n{result.dominant_dofs[r]}", fontsize=9)
+    ax.set_xlabel(xlabel, fontsize=8)
+    ax.set_yticks([])
+    ax.tick_params(labelsize=7)
+
+
+def _finish(fig, flat, n: int, legend_size: float):
+    """Hide the panels past the ``n`` modes drawn; the legend on the first."""
+    for ax in flat[n:]:
         if ax is not None:
             ax.set_visible(False)
-    flat[0].legend(fontsize=6, loc="upper left", ncol=2)
+    flat[0].legend(fontsize=legend_size, loc="upper left", ncol=2)
     fig.tight_layout()
     return fig
 
@@ -99,14 +108,5 @@ def vehicle_mode_shapes(result, modes=None, scale=0.6, ncols=3, ax=None):
                 ax.plot([p["x_m"]], [z], "o", color="0.8", ms=6)
                 ax.plot([p["x_m"]], [z + s * f(p["x_m"])], "o", color=f"C{k % 10}", ms=7,
                         label=p["name"])
-        ax.set_title(f"mode {r + 1}: {result.omega_rad_s[r]:.4g} rad/s "
-                     f"({result.f_hz[r]:.3g} Hz)\n{result.dominant_dofs[r]}", fontsize=9)
-        ax.set_xlabel("x (m, forward)", fontsize=8)
-        ax.set_yticks([])
-        ax.tick_params(labelsize=7)
-    for ax in flat[len(modes):]:
-        if ax is not None:
-            ax.set_visible(False)
-    flat[0].legend(fontsize=5, loc="upper left", ncol=2)
-    fig.tight_layout()
-    return fig
+        _label(ax, result, r, "x (m, forward)")
+    return _finish(fig, flat, len(modes), 5)

@@ -259,12 +259,8 @@ def _evaluate_load_case(study, lc, table, sel, cols, status, errors):
     idx = sel[ok]
     if not idx.size:
         return
-    # stacked_matrices takes the number of variants from its arrays: with only the
-    # controller varied, the seat mass (unchanged) stands in as that array
-    seat_mass = "m_P" if spec is None else "seat.mass"
-    vals = {k: v[ok] for k, v in values.items()} or {seat_mass: np.full(idx.size,
-                                                                         base[seat_mass])}
-    mats = stacked_matrices(car, vals)
+    vals = {k: v[ok] for k, v in values.items()}  # empty when only the controller varies
+    mats = stacked_matrices(car, vals, n=idx.size)
     _evaluate_group(study, car, mats, gain[ok], vals, idx, cols, status, errors)
 
 

@@ -63,22 +63,23 @@ def check_nonlinear_steps(n_samples: int) -> None:
                                  f"{NONLINEAR_MAX_STEPS} steps")
 
 
-def lift_off_warning(car, t, inputs: Mapping, *, speed_m_s=None, hold="foh") -> str | None:
-    """A sentence when the linear model's total load of a tyre (static plus dynamic) goes
-    negative on these inputs: the linear tyre pulls its axle down, a real one lifts off."""
-    from mixervib.linear.time import simulate
+def tyre_force_names(car) -> list[str]:
+    """Each tyre's dynamic force output of the linear model, in the order of its tyres."""
+    return [f"{ty.input.removeprefix('road_')}_tyre_force" for ty in car.tyres()]
 
-    forces = [f"{ty.input.removeprefix('road_')}_tyre_force" for ty in car.tyres()]
+
+def lift_off_warning(car, tr) -> str | None:
+    """A sentence when the linear model's total load of a tyre (static plus dynamic, from
+    the :func:`tyre_force_names` outputs of ``tr``) goes negative: the linear tyre pulls
+    its axle down, a real one lifts off."""
     static = {r["input"]: r["load_n"] for r in car.static().to_dict()["tyres"]}
-    tr = simulate(car.state_space(), t, inputs, outputs=forces, speed_m_s=speed_m_s,
-                  hold=hold)
     worst = []
-    for ty, f in zip(car.tyres(), tr.y, strict=True):
-        total = static[ty.input] + f
+    for ty, name in zip(car.tyres(), tyre_force_names(car), strict=True):
+        total = static[ty.input] + tr[name]
         k = int(np.argmin(total))
         if total[k] < 0:
             worst.append(f"{ty.input.removeprefix('road_')} ({total[k]:.4g} N at "
-                         f"{t[k]:.4g} s)")
+                         f"{tr.t_s[k]:.4g} s)")
     if not worst:
         return None
     return (f"the linear model's tyre load goes negative: {', '.join(worst)}; a real tyre "
@@ -241,14 +242,15 @@ def simulate_nonlinear(car, t_s, inputs: Mapping, outputs: str | Sequence[str] |
     u = assemble_inputs(ss, t, inputs, speed_m_s)
     fo, contacts = contacts_of(car, ("lift-off", *elements))
     n_t = len(loads)
-    contacts = [replace(c, fixed=j < n_t and "lift-off" not in elements)
+    picked = [ss.output_index(o) for o in names if o not in loads]  # only these outputs
+    contacts = [replace(c, fixed=j < n_t and "lift-off" not in elements, out=c.out[picked])
                 for j, c in enumerate(contacts)]
     m = u.shape[0]
     Bw = np.hstack([fo.B[:, :m], np.zeros((fo.B.shape[0], m + 1))])
-    Dw = np.hstack([fo.D[:, :m], fo.D_dot[:, :m], np.zeros((fo.D.shape[0], 1))])
-    res = simulate_switched(fo.A, Bw, fo.C, Dw, contacts, u, dt,
+    Dw = np.hstack([fo.D[:, :m], fo.D_dot[:, :m], np.zeros((fo.D.shape[0], 1))])[picked]
+    res = simulate_switched(fo.A, Bw, fo.C[picked], Dw, contacts, u, dt,
                             _initial_state(ss, None, None, u), np.gradient(u, dt, axis=1))
-    rows = [res.forces[loads.index(o)] if o in loads else res.y[list(ss.outputs).index(o)]
+    rows = [res.forces[loads.index(o)] if o in loads else res.y[picked.index(ss.output_index(o))]
             for o in names]
     units = tuple("N" if o in loads else ss.output_units[ss.output_index(o)] for o in names)
     impacts = {c.name: {"count": sum(1 for _, n, r in res.events if n == c.name and r),

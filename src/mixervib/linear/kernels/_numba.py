@@ -12,3 +12,13 @@ except ImportError:  # pragma: no cover - exercised where numba is absent
 
 if os.environ.get("MIXERVIB_KERNELS", "").lower() == "numpy":
     njit = None  # the numpy twins everywhere (the tests run both)
+
+
+def inlined(*functions):
+    """A kernel's steps compiled to be inlined into it (one compiled loop nest), or the
+    Python functions themselves where numba is absent."""
+    if njit is None:
+        return functions
+    jit = njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"},
+               inline="always")
+    return tuple(jit(f) for f in functions)

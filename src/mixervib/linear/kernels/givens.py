@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mixervib.linear.kernels._numba import njit
+from mixervib.linear.kernels._numba import inlined, njit
 
 FRF_LANES = 32  # frequencies solved together: each rotation is one vector loop
 
@@ -160,14 +160,8 @@ def _outputs_py(Xr, Xi, wl, nz_out, nz_row, nz_order, nz_coef, acc, fr, fi, H, k
                 H[o, j, k0 + lane, 1] = acc[o, j, 1, lane]
 
 
-if njit is not None:  # the steps, inlined into the kernel: one compiled loop nest
-    _inline = njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"},
-                   inline="always")
-    _load, _triangularise = _inline(_load_py), _inline(_triangularise_py)
-    _back_substitute, _outputs = _inline(_back_substitute_py), _inline(_outputs_py)
-else:  # pragma: no cover - exercised where numba is absent
-    _load, _triangularise = _load_py, _triangularise_py
-    _back_substitute, _outputs = _back_substitute_py, _outputs_py
+_load, _triangularise, _back_substitute, _outputs = inlined(
+    _load_py, _triangularise_py, _back_substitute_py, _outputs_py)
 
 
 def _second_order_frf(K, C, M, F0, F1, pairs, nz_out, nz_row, nz_order, nz_coef, w, H,

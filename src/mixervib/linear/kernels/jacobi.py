@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mixervib.linear.kernels._numba import njit
+from mixervib.linear.kernels._numba import inlined, njit
 
 JACOBI_LANES = 32  # variants rotated together: one vector loop per rotation, in L1
 
@@ -105,14 +105,8 @@ def _store_py(A, scale, v0, nb, done, lam, converged):  # pragma: no cover - com
             lam[v, j + 1] = x
 
 
-if njit is not None:  # the steps, inlined into the kernel
-    _inline = njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"},
-                   inline="always")
-    _load_lanes, _off_diagonal_small = _inline(_load_lanes_py), _inline(_off_diagonal_small_py)
-    _sweep, _store = _inline(_sweep_py), _inline(_store_py)
-else:  # pragma: no cover - exercised where numba is absent
-    _load_lanes, _off_diagonal_small = _load_lanes_py, _off_diagonal_small_py
-    _sweep, _store = _sweep_py, _store_py
+_load_lanes, _off_diagonal_small, _sweep, _store = inlined(
+    _load_lanes_py, _off_diagonal_small_py, _sweep_py, _store_py)
 
 
 def _symmetric_eigvals(K, d, tol, max_sweeps, lam, converged):  # pragma: no cover

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mixervib.linear.kernels._numba import njit
+from mixervib.linear.kernels._numba import inlined, njit
 
 
 def _residue_mag2(lam, res, d, x):  # pragma: no cover - compiled
@@ -158,8 +158,7 @@ def _mode_block(lam_i, right_i, er, ei, omega, k0, kb, cr, ci):  # pragma: no co
         ci[k] = dr * q * ui - di * q * ur
 
 
-_mode_block_c = (njit(cache=True, nogil=True, error_model="numpy", inline="always")(_mode_block)
-                 if njit is not None else None)
+(_mode_block_c,) = inlined(_mode_block)
 
 
 def _residue_spectra(lam, left, right, D, delay_of, cos_d, sin_d, omega, weight, cond,

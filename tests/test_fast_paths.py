@@ -383,7 +383,7 @@ def test_every_compiled_kernel_has_a_numpy_twin_that_agrees(paper, monkeypatch):
 
     assert set(kernels.TWINS) == {"modal_recursion", "second_order_frf", "window_peak",
                                   "residue_spectra", "symmetric_eigvals", "quiet_steps",
-                                  "guard_value"}  # the last two: tests/test_switched_kernels
+                                  "locate"}  # the last two: tests/test_switched_kernels
     for name, (compiled, twin) in kernels.TWINS.items():
         assert twin is not None, name
         assert kernels.chosen(name) is (compiled if compiled is not None else twin)

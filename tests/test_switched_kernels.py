@@ -8,6 +8,7 @@ import pytest
 
 from mixervib.control.iff import IFFController
 from mixervib.linear import kernels, signals
+from mixervib.linear.kernels import events
 from mixervib.linear.kernels import switched as twins
 from mixervib.linear.time import time_grid
 from mixervib.vehicles import load_vehicle
@@ -28,10 +29,77 @@ def _run():
 def test_compiled_switched_loops_equal_their_twins(monkeypatch):
     compiled = _run()
     monkeypatch.setattr(kernels, "quiet_steps", twins.quiet_steps_numpy)
-    monkeypatch.setattr(kernels, "guard_value", twins.guard_value_numpy)
+    monkeypatch.setattr(kernels, "locate", events.locate_numpy)
     twin = _run()
     assert len(compiled.events) == len(twin.events) > 50
     times = np.array([e[0] for e in compiled.events]) - np.array([e[0] for e in twin.events])
     assert np.abs(times).max() < 1e-12
     scale = np.abs(twin.y).max(axis=1, keepdims=True)
     assert np.max(np.abs(compiled.y - twin.y) / scale) < 1e-10
+
+
+def _drifting_system():
+    """A mode with every kind of slow part: an oscillator (10 rad/s, 5 % damping), a body
+    with neither spring nor damper under a constant force (a double zero: a Jordan
+    block), a conserved state (a stuck slider: a zero row) and a slow leak (0.5 rad/s);
+    inputs w = [u, u', 1]."""
+    A = np.zeros((6, 6))
+    A[0, 1], A[1, 0], A[1, 1] = 1.0, -100.0, -1.0  # oscillator
+    A[1, 4] = 30.0  # the stuck slider's offset pushes it
+    A[2, 3] = 1.0  # the free body: position' = velocity, velocity' = force
+    A[5, 5], A[5, 0] = -0.5, 2.0  # a leaky integrator of the oscillator
+    Bw = np.zeros((6, 3))
+    Bw[1, 0], Bw[3, 2], Bw[5, 1] = 100.0, -9.81, 1.0
+    return A, Bw
+
+
+def test_a_modes_form_solves_it_as_the_exponential_does():
+    """The Schur split (slow block by its series, the rest in modal form) against the
+    first-order hold's block exponential, on a mode whose plain modal form is refused."""
+    from mixervib.linear.modal_time import modal_form
+    from mixervib.linear.switched_modes import foh, switched_form
+
+    A, Bw = _drifting_system()
+    assert modal_form(A, 1e6) is None  # the double zero: no trustworthy eigenvectors
+    form = switched_form(A, Bw)
+    assert form is not None and form.T0.shape == (4, 4)  # free body, slider, leak
+    rng = np.random.default_rng(3)
+    x, wa, wb = rng.normal(size=6), rng.normal(size=3), rng.normal(size=3)
+    wa[2] = wb[2] = 1.0
+    h = 1e-3
+    for tau in (1e-12, 3.7e-4, h):
+        phi, g0, g1 = foh(A, Bw, tau)
+        ref = phi @ x + g0 @ wa + g1 @ (wa + (wb - wa) * tau / h)
+        assert np.allclose(form.state(x, wa, wb, h, tau), ref, rtol=0, atol=1e-13), tau
+    for got, ref in zip(form.step(h), foh(A, Bw, h), strict=True):
+        assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("kernel", ["compiled", "numpy"])
+def test_the_event_search_finds_a_drifting_bodys_crossing(kernel):
+    """A guard on the free body's position (it rises at 1 m/s against -9.81 m/s^2): the
+    crossing of 30 mm within a 50 ms step, against the closed form
+    x(t) = v0 t - 9.81 t^2 / 2, from the compiled search and its twin alike."""
+    from mixervib.linear.switched_modes import switched_form
+
+    locate = events.locate_compiled if kernel == "compiled" else events.locate_numpy
+    if locate is None:
+        pytest.skip("numba not installed")
+    A, Bw = _drifting_system()
+    form = switched_form(A, Bw)
+    x = np.zeros(6)
+    x[3] = 1.0  # m/s upward
+    h, level = 0.05, 0.03
+    types = np.array([0], dtype=np.int64)  # guard: level - position >= 0
+    r0 = np.zeros((1, 9))
+    r0[0, 2], r0[0, 8] = -1.0, level
+    wa = wb = np.array([0.0, 0.0, 1.0])
+    x_end, x_tau, changed = np.empty(6), np.empty(6), np.zeros(1, dtype=np.int8)
+    tau = locate(types, r0, r0.copy(), np.zeros(1), np.zeros(1), form.ev, form.V, form.Vinv,
+                 form.VB, form.T0, form.W, form.Winv, form.WB, x, x_end, False, wa, wb, h,
+                 np.zeros(1, dtype=np.int8), x_tau, changed)
+    g = 9.81
+    exact = (1.0 - np.sqrt(1.0 - 2 * g * level)) / g  # the first time up to the level
+    assert tau == pytest.approx(exact, rel=1e-10, abs=1e-12 * h)
+    assert changed[0] == 1 and x_tau[2] == pytest.approx(level, rel=1e-9)
+    assert x_end[2] == pytest.approx(h - g * h * h / 2, rel=1e-12)

@@ -15,19 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mixervib.linear.kernels.events import guard_of
+
 
 def guard_value(guard: tuple, z: np.ndarray) -> float:
     """An element's switching function at z from its guard (type, r0, r1, lo, hi), as
     :mod:`mixervib.linear.kernels.switched` defines them: positive while its regime holds."""
     kind, r0, r1, lo, hi = guard
-    a = r0 @ z
-    if kind == 0:
-        return a
-    if kind == 1:
-        return -min(a, r1 @ z)
-    if kind == 2:
-        return min(a - lo, hi - a)
-    return lo - abs(a)
+    return guard_of(kind, r0 @ z, r1 @ z, lo, hi)
 
 
 class _Switching:

@@ -23,29 +23,27 @@ the step, and the rest of the step continues in the new mode. A contact that cha
 changes back within one step is not seen: the step is the resolution of short events, as
 a sample rate is (the result reports each event's time). With no contact changing, the
 response is the linear model's, step for step. Steps without an event run in a compiled
-loop (:func:`mixervib.linear.kernels.quiet_steps`).
+loop (:func:`mixervib.linear.kernels.quiet_steps`), the search inside a step with an event
+in another (:func:`mixervib.linear.kernels.locate`), on each mode's solution in modal form
+with its slow part apart (:mod:`mixervib.linear.switched_modes`); a mode without one
+(none is known) is searched by the matrix exponential.
 """
 
 from __future__ import annotations
 
-from collections import OrderedDict
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.linalg import expm
 from scipy.optimize import brentq
 
 from mixervib.errors import AnalysisInputError
 from mixervib.linear import kernels
 from mixervib.linear.elements import Clamp, Contact, Damper, Slider
-from mixervib.linear.kernels.switched import guard_values
-from mixervib.linear.modal_time import hold_coefficients, modal_form
+from mixervib.linear.switched_modes import Modes
 
 __all__ = ["Clamp", "Contact", "Damper", "Slider", "SwitchedResult", "simulate_switched"]
 
 MAX_EVENTS_PER_STEP = 16  # more is an element chattering on its threshold
-MODAL_COND_LIMIT = 1e6  # a mode's eigenvectors below this: its part-steps in modal form
-CACHE_ENTRIES = 2048  # modes' discretisations kept (about 40 kB each for mixer-6x4)
 
 
 @dataclass
@@ -63,99 +61,6 @@ class SwitchedResult:
     grazings: list = field(default_factory=list)  # (time s, element) held to a step's end
 
 
-class _Modes:
-    """The linear system of each mode (tuple of regimes), discretised on demand."""
-
-    def __init__(self, A, Bw, elements, n_x):
-        self.A, self.Bw, self.elements, self.n_x = A, Bw, elements, n_x
-        self._cache = OrderedDict()
-
-    def crossed(self, mode, z) -> list[int]:
-        """The elements whose switching function is negative at z (they change in the
-        step that ends there): the mode's guards, as the quiet-step loop evaluates them."""
-        return np.flatnonzero(guard_values(*self.guards(mode), z) < 0.0).tolist()
-
-    def matrices(self, mode):
-        A, Bw = self.A.copy(), self.Bw.copy()
-        for e, regime in zip(self.elements, mode, strict=True):
-            c = e.correction(regime)
-            terms = [] if c is None else [(e.state, c)]  # f = c . z, through its column
-            for col, row in terms + (e.stamps(regime) if hasattr(e, "stamps") else []):
-                A += np.outer(col, row[:self.n_x])
-                Bw += np.outer(col, row[self.n_x:])
-        return A, Bw
-
-    def state_at(self, mode, x, wa, wb, h: float, tau: float) -> np.ndarray:
-        """x(tau) from x in ``mode``, the input going linearly from wa (0) to wb (h): in
-        the mode's modal form (the exact solution mode by mode, no matrix exponential)
-        where its eigenvectors are well conditioned, else by the exponential."""
-        if tau <= 0.0:
-            return x
-        w_tau = wa + (wb - wa) * (tau / h)
-        if h == tau and (mode, h) in self._cache:
-            phi, g0, g1 = self._cached((mode, h), None)
-            return phi @ x + g0 @ wa + g1 @ w_tau
-        form = self._modal(mode)
-        if form is None:
-            phi, g0, g1 = _foh(*self.matrices(mode), tau)
-            return phi @ x + g0 @ wa + g1 @ w_tau
-        V, Vinv, VB, ev = form
-        e, c0, c1 = hold_coefficients(ev, tau)
-        ba, bt = VB @ wa, VB @ w_tau
-        return (V @ (e * (Vinv @ x) + c0 * ba + c1 * (bt - ba))).real
-
-    def _cached(self, key, make):
-        """The cache's entry ``key``, made on a miss; the least recently used entries go
-        beyond :data:`CACHE_ENTRIES` (friction's sliders visit hundreds of modes)."""
-        if key in self._cache:
-            self._cache.move_to_end(key)
-            return self._cache[key]
-        value = self._cache[key] = make()
-        while len(self._cache) > CACHE_ENTRIES:
-            self._cache.popitem(last=False)
-        return value
-
-    def _modal(self, mode):
-        def make():
-            A, Bw = self.matrices(mode)
-            mf = modal_form(A, MODAL_COND_LIMIT)
-            return None if mf is None else (mf.V, mf.Vinv, mf.Vinv @ Bw, mf.ev)
-
-        return self._cached(("modal", mode), make)
-
-    def guards(self, mode):
-        """The mode's guards as arrays for :func:`mixervib.linear.kernels.quiet_steps`."""
-        def make():
-            rows = [(-1, None, None, 0.0, 0.0) if e.fixed else e.guard(r)
-                    for e, r in zip(self.elements, mode, strict=True)]
-            nz = self.n_x + self.Bw.shape[1]
-            zero = np.zeros(nz)
-            types = np.array([g[0] for g in rows], dtype=np.int64)
-            r0 = np.array([zero if g[1] is None else g[1] for g in rows]).reshape(-1, nz)
-            r1 = np.array([zero if g[2] is None else g[2] for g in rows]).reshape(-1, nz)
-            lo = np.array([g[3] for g in rows], dtype=float)
-            hi = np.array([g[4] for g in rows], dtype=float)
-            return types, r0, r1, lo, hi
-
-        return self._cached(("guards", mode), make)
-
-    def step(self, mode, h: float):
-        """(Phi, G0, G1) of the exact first-order-hold step of length h in ``mode``."""
-        return self._cached((mode, h), lambda: _foh(*self.matrices(mode), h))
-
-
-def _foh(A, B, h):
-    """x(h) = Phi x(0) + G0 w(0) + G1 w(h) for an input w linear over [0, h] (exact)."""
-    n, m = B.shape
-    blk = np.zeros((n + 2 * m, n + 2 * m))
-    blk[:n, :n] = A * h
-    blk[:n, n:n + m] = B * h
-    blk[n:n + m, n + m:] = np.eye(m)
-    E = expm(blk)
-    phi, g1, g2 = E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
-    return phi, g1 - g2, g2
-
-
 def simulate_switched(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
                       x0: np.ndarray, u_dot: np.ndarray) -> SwitchedResult:
     """Step the first-order model x' = A x + Bw w, y = C x + Dw w (w = [u; u'; 1]) with the
@@ -164,7 +69,7 @@ def simulate_switched(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
     for the outputs at the samples (the dynamics use each step's own slope, exact for the
     first-order hold). A ``fixed`` element never changes."""
     n_x, N = A.shape[0], u.shape[1]
-    modes = _Modes(A, Bw, elements, n_x)
+    modes = Modes(A, Bw, elements, n_x)
     mode = tuple(getattr(e, "initial", 0) for e in elements)
     x = np.array(x0, dtype=float)
     X = np.empty((n_x, N))  # the states at each sample, and the mode there
@@ -201,7 +106,7 @@ def _outputs(C, Dw, elements, zs, regimes, dt, events) -> SwitchedResult:
     away = np.empty(len(elements))
     for j, e in enumerate(elements):
         f = corrections[j]
-        for r in np.unique(regimes[j]):
+        for r in np.flatnonzero(np.bincount(regimes[j])):  # the regimes it visited
             c = e.correction(int(r))
             if c is not None:
                 at = regimes[j] == r
@@ -219,26 +124,33 @@ def _advance(modes, mode, x, wa, wb, h, t0, events, grazings):
     together; one that would change back at the very instant it changed (a grazing
     touch: its threshold's rate is zero there) keeps its new regime to the step's end
     (listed in ``grazings``: an error of at most one step for it)."""
-    done, just, names, frozen, last = 0.0, (), [], set(), {}
+    done, names, last = 0.0, [], {}
+    flags = np.zeros(len(modes.elements), dtype=np.int8)  # 1 just changed, 2 held
     for _ in range(MAX_EVENTS_PER_STEP):
         rest = h - done
-        if done == 0.0:
+        x_end = None
+        if done == 0.0:  # the end as the quiet steps saw it
             phi, g0, g1 = modes.step(mode, rest)
             x_end = phi @ x + g0 @ wa + g1 @ wb
-        else:
-            x_end = modes.state_at(mode, x, wa, wb, rest, rest)
-        hit = _first_event(modes, mode, x, wa, wb, rest, x_end, just, frozen)
-        if hit is None:
-            return x_end, mode
-        tau, changed = hit
-        x = modes.state_at(mode, x, wa, wb, rest, tau)
-        wa, done, just = wa + (wb - wa) * (tau / rest), done + tau, tuple(changed)
+        hit = modes.locate(mode, x, x_end, wa, wb, rest, flags)
+        if hit is False:  # no modal form: by the exponential
+            x_end = modes.state_at(mode, x, wa, wb, rest, rest) if x_end is None else x_end
+            hit = _first_event(modes, mode, x, wa, wb, rest, x_end, flags)
+        if hit is None or hit[0] is None:
+            return (x_end if hit is None else hit[1]), mode
+        tau, changed, x = hit
+        wa, done = wa + (wb - wa) * (tau / rest), done + tau
         z = np.concatenate([x, wa])  # on the threshold: the side it crosses to from here
         new = {j: modes.elements[j].after(mode[j], z) for j in changed}
-        mode = tuple(new.get(i, r) for i, r in enumerate(mode))
+        mode = list(mode)
+        for j, r in new.items():
+            mode[j] = r
+        mode = tuple(mode)
+        flags[flags == 1] = 0
+        flags[changed] = 1
         for j in changed:
             if j in last and done - last[j] <= 1e-9 * h:  # back again at once: grazing
-                frozen.add(j)
+                flags[j] = 2
                 grazings.append((t0 + done, modes.elements[j].name))
             last[j] = done
         events += [(t0 + done, modes.elements[j].name, new[j]) for j in changed]
@@ -249,46 +161,30 @@ def _advance(modes, mode, x, wa, wb, h, t0, events, grazings):
                              "chatters on its threshold; accepted: a smaller time step")
 
 
-def _first_event(modes, mode, x, wa, wb, h, x_end, just=(), frozen=()):
-    """(tau, elements) of the earliest change within (0, h] and every element that changes
-    then (within 1e-9 of the step), or None; ``just``: the elements that changed at the
-    start (they sit on their thresholds: only a later crossing counts); ``frozen``: held
-    to the step's end."""
-    crossed = [j for j in modes.crossed(mode, np.concatenate([x_end, wb])) if j not in frozen]
+def _first_event(modes, mode, x, wa, wb, h, x_end, flags):
+    """(tau, elements, x(tau)) of the earliest change within (0, h] and every element that
+    changes then (within 1e-9 of the step), or None, by the matrix exponential (a mode
+    without a modal form); ``flags`` as :func:`mixervib.linear.kernels.locate` takes them."""
+    crossed = [j for j in modes.crossed(mode, np.concatenate([x_end, wb])) if flags[j] != 2]
     if not crossed:
         return None
 
+    def g(tau, j):
+        z = np.concatenate([modes.state_at(mode, x, wa, wb, h, tau), wa + (wb - wa) * (tau / h)])
+        return modes.elements[j].switch(mode[j], z)
+
     taus = {}
     for j in crossed:
-        g = _switch_function(modes, mode, j, x, wa, wb, h)
-        start = 0.0 if j in just else g(0.0)
+        start = 0.0 if flags[j] == 1 else g(0.0, j)
+        a = 0.0 if start > 0.0 else 1e-9 * h  # just changed here: look past it
         if start < 0.0:  # already past its threshold: change now
             taus[j] = 0.0
+        elif g(a, j) < 0.0:
+            taus[j] = a
+        elif g(h, j) >= 0.0:  # crossed by the step's own matrices, not yet here: the end
+            taus[j] = h
         else:
-            a = 0.0 if start > 0.0 else 1e-9 * h  # just changed here: look past it
-            taus[j] = a if g(a) < 0.0 else brentq(g, a, h, xtol=1e-12 * h,
-                                                  rtol=4 * np.finfo(float).eps)
+            taus[j] = brentq(g, a, h, args=(j,), xtol=1e-12 * h, rtol=4 * np.finfo(float).eps)
     first = min(taus.values())
-    return first, sorted(j for j, t in taus.items() if t <= first + 1e-9 * h)
-
-
-def _switch_function(modes, mode, j, x, wa, wb, h):
-    """Element ``j``'s switching function along the step from x as a function of tau: its
-    guard rows taken into the mode's modal coordinates once, so each evaluation is O(n)
-    (the exact solution mode by mode); by the state where the mode has no modal form."""
-    e = modes.elements[j]
-    form = modes._modal(mode)
-    if form is None:
-        return lambda tau: e.switch(mode[j], np.concatenate(
-            [modes.state_at(mode, x, wa, wb, h, tau), wa + (wb - wa) * (tau / h)]))
-    V, Vinv, VB, ev = form
-    kind, r0, r1, lo, hi = e.guard(mode[j])
-    n_x = modes.n_x
-    args = (kind, ev, None, h, Vinv @ x, VB @ wa, VB @ (wb - wa), r0[:n_x] @ V, r1[:n_x] @ V,
-            np.ascontiguousarray(r0[n_x:]), np.ascontiguousarray(r1[n_x:]), wa, wb,
-            float(lo), float(hi))
-
-    def g(tau):
-        return kernels.guard_value(kind, ev, tau, *args[3:])
-
-    return g
+    changed = sorted(j for j, t in taus.items() if t <= first + 1e-9 * h)
+    return first, changed, modes.state_at(mode, x, wa, wb, h, first)

@@ -12,12 +12,12 @@ else the twins.
 - :func:`residue_spectra`: weighted spectra of residue-form responses, many cases;
 - :func:`symmetric_eigvals`: eigenvalues of many small symmetric matrices (Jacobi);
 - :func:`quiet_steps`: the switched integrator's steps between events;
-- :func:`guard_value`: an element's switching function inside a step (event search).
+- :func:`locate`: the first event inside a step of the switched integrator.
 """
 
 from __future__ import annotations
 
-from mixervib.linear.kernels import givens, jacobi, recursion, residue, switched
+from mixervib.linear.kernels import events, givens, jacobi, recursion, residue, switched
 from mixervib.linear.kernels._numba import njit
 from mixervib.linear.kernels.givens import FRF_LANES, givens_pattern
 from mixervib.linear.kernels.residue import SPECTRA_BLOCK
@@ -32,7 +32,7 @@ TWINS = {
     "residue_spectra": (residue.residue_spectra_compiled, residue.residue_spectra_numpy),
     "symmetric_eigvals": (jacobi.symmetric_eigvals_compiled, jacobi.symmetric_eigvals_numpy),
     "quiet_steps": (switched.quiet_steps_compiled, switched.quiet_steps_numpy),
-    "guard_value": (switched.guard_value_compiled, switched.guard_value_numpy),
+    "locate": (events.locate_compiled, events.locate_numpy),
 }
 """Each kernel's (compiled, numpy twin); the compiled one is None without numba."""
 
@@ -49,7 +49,7 @@ window_peak = chosen("window_peak")
 residue_spectra = chosen("residue_spectra")
 symmetric_eigvals = chosen("symmetric_eigvals")
 quiet_steps = chosen("quiet_steps")
-guard_value = chosen("guard_value")
+locate = chosen("locate")
 
 
 def available() -> bool:
@@ -58,5 +58,5 @@ def available() -> bool:
 
 
 __all__ = ["COMPILED", "FRF_LANES", "SPECTRA_BLOCK", "TWINS", "available", "chosen",
-           "givens_pattern", "guard_value", "modal_recursion", "quiet_steps", "residue_spectra",
+           "givens_pattern", "locate", "modal_recursion", "quiet_steps", "residue_spectra",
            "second_order_frf", "symmetric_eigvals", "window_peak"]

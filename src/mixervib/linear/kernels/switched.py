@@ -12,9 +12,11 @@ are rows of z with a type:
 - 3: lo - |r0 . z| >= 0 (a stuck slider's force, a free actuator's force, within lo),
 - -1: none (an element that never changes).
 
-The loop returns the first step whose end crosses a guard (not taken: the Python side
-locates the event inside it), or the end of the record. The compiled loop and its numpy
-twin take the same arrays and give the same steps (tested).
+Their values: :func:`mixervib.linear.kernels.events.guard_of`, the one definition. The
+loop returns the first step whose end crosses a guard (not taken: the event search of
+:mod:`mixervib.linear.kernels.events` locates the event inside it), or the end of the
+record. The compiled loop and its numpy twin take the same arrays and give the same
+steps (tested).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from mixervib.linear.kernels._numba import njit
+from mixervib.linear.kernels.events import _value
 
 
 def _quiet_steps(phi, g0, g1, x, u, dt, k0, types, r0, r1, lo, hi, X):  # pragma: no cover
@@ -58,15 +61,7 @@ def _quiet_steps(phi, g0, g1, x, u, dt, k0, types, r0, r1, lo, hi, X):  # pragma
             for j in range(nw):
                 a += r0[e, n_x + j] * wb[j]
                 b += r1[e, n_x + j] * wb[j]
-            if t == 0:
-                value = a
-            elif t == 1:
-                value = -min(a, b)
-            elif t == 2:
-                value = min(a - lo[e], hi[e] - a)
-            else:
-                value = lo[e] - abs(a)
-            if value < 0.0:
+            if _value(t, a, b, lo[e], hi[e]) < 0.0:
                 return k
         for i in range(n_x):
             x[i] = xn[i]
@@ -100,66 +95,3 @@ def quiet_steps_numpy(phi, g0, g1, x, u, dt, k0, types, r0, r1, lo, hi, X):
         x[:] = xn
         X[:, k] = xn
     return n_steps
-
-
-def _guard_value(kind, ev, tau, h, eta, ba, bd, p0, p1, q0, q1, wa, wb, lo, hi):  # pragma: no cover
-    """An element's switching function at tau into a step, in the mode's modal coordinates
-    (eta the start's, ba and bd the input's start and change, p the guard rows times the
-    eigenvectors, q the rows on the inputs): the first-order-hold solution mode by mode."""
-    r = tau / h
-    a = 0.0
-    b = 0.0
-    for i in range(ev.shape[0]):
-        if tau > 0.0:
-            z = ev[i] * tau
-            if abs(z) < 1e-3:
-                c0 = tau * (1 + z / 2 + z * z / 6 + z * z * z / 24)
-                c1 = tau * (0.5 + z / 6 + z * z / 24 + z * z * z / 120)
-            else:
-                em1 = np.exp(z) - 1.0
-                c0 = em1 / ev[i]
-                c1 = (em1 - z) / (ev[i] * ev[i] * tau)
-            et = np.exp(z) * eta[i] + c0 * ba[i] + c1 * r * bd[i]
-        else:
-            et = eta[i]
-        a += (p0[i] * et).real
-        b += (p1[i] * et).real
-    for j in range(q0.shape[0]):
-        w = wa[j] + (wb[j] - wa[j]) * r
-        a += q0[j] * w
-        b += q1[j] * w
-    if kind == 0:
-        return a
-    if kind == 1:
-        return -min(a, b)
-    if kind == 2:
-        return min(a - lo, hi - a)
-    return lo - abs(a)
-
-
-guard_value_compiled = (njit(cache=True, nogil=True, error_model="numpy")(_guard_value)
-                        if njit is not None else None)
-
-
-def guard_value_numpy(kind, ev, tau, h, eta, ba, bd, p0, p1, q0, q1, wa, wb, lo, hi):
-    """The same value with numpy's vector operations (expm1 for the hold's gains)."""
-    if tau > 0.0:
-        z = ev * tau
-        small = np.abs(z) < 1e-3
-        zs = np.where(small, 1.0, z)
-        lam = np.where(small, 1.0, ev)
-        c0 = np.where(small, tau * (1 + z / 2 + z * z / 6 + z**3 / 24), np.expm1(zs) / lam)
-        c1 = np.where(small, tau * (0.5 + z / 6 + z * z / 24 + z**3 / 120),
-                      (np.expm1(zs) - zs) / (lam**2 * tau))
-        et = np.exp(z) * eta + c0 * ba + c1 * (tau / h) * bd
-    else:
-        et = eta
-    w = wa + (wb - wa) * (tau / h)
-    a = (p0 @ et).real + q0 @ w
-    if kind == 0:
-        return a
-    if kind == 1:
-        return -min(a, (p1 @ et).real + q1 @ w)
-    if kind == 2:
-        return min(a - lo, hi - a)
-    return lo - abs(a)

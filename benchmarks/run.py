@@ -282,6 +282,51 @@ def case_nonlinear(duration_s, repeat):
                float(np.abs(ours[3] - base[3]).max() / peak))
 
 
+def case_nonlinear_every(duration_s, repeat):
+    """mixer-6x4 with every element acting (lift-off, stops and end stops, dampers, both
+    drive packs' friction, the seat's IFF loop at g = 300 saturating) on ISO 8608 class D
+    at 60 km/h: the switched integrator against the hybrid solve_ivp of
+    mixervib.vehicles.hybrid_reference, LSODA at rtol 1e-9: of LSODA, BDF and Radau the
+    fastest within 1e-6 of Radau at rtol 1e-10 on this record's seat (docs/nonlinear.md);
+    ours also timed over 60 s (the issue's record)."""
+    from mixervib.control.iff import IFFController
+    from mixervib.excitation.road import iso8608_profile
+    from mixervib.linear.time import assemble_inputs, time_grid
+    from mixervib.vehicles import load_vehicle
+    from mixervib.vehicles.catalogue import shipped_text
+    from mixervib.vehicles.hybrid_reference import hybrid_solution, leaves_of, seat_iff
+    from mixervib.vehicles.nonlinear import simulate_nonlinear
+    from mixervib.vehicles.reference import damper_law, reference_model
+
+    car, text, v, gain = load_vehicle("mixer-6x4"), shipped_text("mixer-6x4"), 60 / 3.6, 300.0
+
+    def ours_on(t):
+        prof = iso8608_profile("D", length_m=v * t[-1] + 50.0, dx_m=0.05, seed=3)
+        road = {"road": lambda tt: np.interp(v * np.asarray(tt), prof.x_m, prof.z_m)}
+        return road, lambda: simulate_nonlinear(
+            car, t, road, ["seat_disp", "actuator_force"], speed_m_s=v,
+            controller=IFFController(gain, leak_rad_s=2.0),
+            elements=("lift-off", "stops", "dampers", "friction", "saturation")).y
+
+    t = time_grid(duration_s, 1e-3)
+    road, run = ours_on(t)
+    ours = timed(run, max(1, repeat // 3))
+    long = timed(ours_on(time_grid(60.0, 1e-3))[1], 1)
+    links = reference_model(text, "full", links=True)
+    dampers = [(d, tab["c_n_s_m"], damper_law(tab)) for d, tab in links.values()
+               if "up_c_n_s_m" in tab]
+    iff = seat_iff(text, gain, 2.0)
+    base = timed(lambda: hybrid_solution(
+        car, t, assemble_inputs(car.state_space(), t, road, v), method="LSODA", rtol=1e-9,
+        atol=1e-12, stops=reference_model(text, "full", stops=True), dampers=dampers,
+        leaves=leaves_of(text), iff=iff), 1)
+    seat = base[3][car.model.dofs.index("seat")]
+    force = float(np.abs(ours[3][1] + iff.gain * base[3][-1]).max() / iff.limit)
+    return row(f"nonlinear, mixer-6x4, every element, class D 60 km/h, {duration_s:g} s",
+               ours, "hybrid solve_ivp (LSODA, rtol 1e-9)", base, rel_error(ours[3][0], seat),
+               seconds_60=long[0], actuator_force_error=force)
+
+
 STREAM_SCRIPT = """
 import os, resource, time
 os.environ["OPENBLAS_NUM_THREADS"] = "1"
@@ -485,8 +530,9 @@ def main(argv=None) -> int:
     ap.add_argument("--variants", type=int, default=1000)
     ap.add_argument("--mode-variants", type=int, default=10_000)
     ap.add_argument("--nonlinear-s", type=float, default=5.0,
-                    help="length of the nonlinear row's record, s (the issue's is 60; "
-                         "solve_ivp takes about 4 s a second of it, twice)")
+                    help="length of the nonlinear rows' records, s (default 5; the issue's "
+                         "is 60, which the every-element row also times ours over; "
+                         "solve_ivp takes 4-9 s a second of it)")
     ap.add_argument("--only", nargs="*", metavar="WORD",
                     help="run only the cases whose label contains one of these words")
     args = ap.parse_args(argv)
@@ -515,6 +561,8 @@ def main(argv=None) -> int:
         *[(f"{name}: {what}", make) for name in ("mixer-8x4", "mixer-6x4-3d")
           for what, make in _vehicle_cases(name, args, roofs)],
         ("nonlinear", lambda: case_nonlinear(args.nonlinear_s, args.repeat)),
+        ("nonlinear, every element", lambda: case_nonlinear_every(args.nonlinear_s,
+                                                                  args.repeat)),
         ("import", case_import),
         ("streamed record", lambda: case_stream(10 * args.steps)),
         ("study throughput", lambda: case_study_throughput(args.repeat)),
@@ -549,6 +597,10 @@ def main(argv=None) -> int:
                   f"scaling; cluster start {r['cluster_start_s']:.1f} s, workers' first "
                   f"chunk (imports, compiled kernels) {r['worker_warm_up_s']:.1f} s "
                   "(neither in the times)")
+        if "seconds_60" in r:
+            print(f"    60 s at 1 kHz: {r['seconds_60']:.2f} s (the issue's target: under "
+                  f"1 s); the actuator's force within {r['actuator_force_error']:.1e} of its "
+                  "limit")
         if "peak_memory_mb" in r:
             print(f"    peak memory allocated by the run {r['peak_memory_mb']:.0f} MB "
                   f"(tracemalloc); whole process {r['process_peak_rss_mb']:.0f} MB "

@@ -1,17 +1,17 @@
 """Leaf springs' interleaf friction (issue 15): the Iwan fit against Fancher's model, the
 loop's area against the energy its sliders dissipate, and the switched integrator
 against a hybrid Radau solution whose stick and slip are located by solve_ivp's own
-events on the equations written out in mixervib.vehicles.reference."""
+events on the equations written out (mixervib.vehicles.hybrid_reference)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from mixervib.linear import signals
 from mixervib.linear.time import assemble_inputs, time_grid
 from mixervib.vehicles import load_vehicle
+from mixervib.vehicles.hybrid_reference import hybrid_solution, leaves_of, seat_iff
 from mixervib.vehicles.leaf import (
     fancher_force,
     iwan_force,
@@ -19,12 +19,7 @@ from mixervib.vehicles.leaf import (
     iwan_loop_area,
 )
 from mixervib.vehicles.nonlinear import simulate_nonlinear, tyre_load_name
-from mixervib.vehicles.reference import (
-    damper_law,
-    nonlinear_rhs,
-    reference_model,
-    slider_events,
-)
+from mixervib.vehicles.reference import damper_law, reference_model
 
 F_F, BETA = 4000.0, 0.005  # the shipped drive packs' friction
 
@@ -60,59 +55,6 @@ def test_loop_area_is_the_energy_the_sliders_dissipate():
         assert abs(loop) == pytest.approx(iwan_loop_area(sliders, low, high), rel=1e-6)
 
 
-def _hybrid_radau(car, t, u, leaves, stops=(), dampers=()):
-    """Radau (rtol 1e-10) segment by segment: each slider's stick or slip as solve_ivp's
-    terminal events, the mode changed at each and the integration restarted there. The
-    states [q, q', sliders] at the samples t."""
-    rhs, _ = nonlinear_rhs(car, t, u, stops, dampers, leaves)
-    n = car.model.M.shape[0]
-    flat = [(d, k) for d, e in leaves for k, _ in e]
-    modes, state, t0 = [0] * len(flat), np.zeros(2 * n + len(flat)), t[0]
-    out, first = [], True
-    while True:
-        events = slider_events(leaves, n, modes)
-        grid = t[t >= t0] if first else t[t > t0]
-        first = False
-        sol = solve_ivp(lambda tt, s: rhs(tt, s, modes), (t0, t[-1]), state, method="Radau",
-                        rtol=1e-10, atol=1e-13, t_eval=grid, events=events,
-                        max_step=t[1] - t[0])
-        assert sol.success, sol.message
-        out += [np.asarray(sol.y).reshape(state.size, -1)]
-        hit = [j for j, te in enumerate(sol.t_events) if te.size]
-        if not hit:
-            break
-        j = min(hit, key=lambda j: sol.t_events[j][0])
-        t0, state = sol.t_events[j][0], sol.y_events[j][0]
-        i = events[j].slider
-        d, k = flat[i]
-        modes[i] = 0 if modes[i] else int(np.sign(k * (d @ state[:n] - state[2 * n + i])))
-        _settle(modes, state, flat, leaves, n)
-    y = np.hstack(out)
-    assert y.shape[1] == t.size
-    return y
-
-
-def _settle(modes, state, flat, leaves, n):
-    """Others that change with the one whose event ended the segment (a common reversal
-    sticks every slider of a leaf; a symmetric bogie's two packs slip together): an event
-    at the segment's start would not be seen by solve_ivp."""
-    slips = [s for _, e in leaves for _, s in e]
-    for i, (d, k) in enumerate(flat):
-        rate = d @ state[n:2 * n]
-        force = k * (d @ state[:n] - state[2 * n + i])
-        if modes[i] and modes[i] * rate < 1e-9:  # m/s
-            modes[i] = 0
-        elif not modes[i] and abs(force) > slips[i] * (1 - 1e-9) and force * rate > 0 \
-                and abs(rate) > 1e-9:
-            modes[i] = int(np.sign(force))
-
-
-def _leaves(text):
-    links = reference_model(text, "full", links=True)
-    return [(d, iwan_from_fancher(tab["friction_kn"] * 1e3, tab["friction_beta_mm"] * 1e-3))
-            for d, tab in links.values() if "friction_kn" in tab]
-
-
 @pytest.mark.parametrize("elements", [("lift-off", "friction"),
                                       ("lift-off", "stops", "dampers", "friction")])
 def test_friction_against_hybrid_radau(elements):
@@ -127,7 +69,7 @@ def test_friction_against_hybrid_radau(elements):
     h = 0.16 if "stops" in elements else 0.05
     road = {"road": signals.bump(h, 0.5, 30 / 3.6)}
     u = assemble_inputs(car.state_space(), t, road, 30 / 3.6)
-    leaves = _leaves(text)
+    leaves = leaves_of(text)
     assert len(leaves) == 2
     stops = reference_model(text, "full", stops=True) if "stops" in elements else ()
     links = reference_model(text, "full", links=True)
@@ -135,7 +77,7 @@ def test_friction_against_hybrid_radau(elements):
                if "up_c_n_s_m" in tab] if "dampers" in elements else ()
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
     nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6, elements=elements)
-    y = _hybrid_radau(car, t, u, leaves, stops, dampers)
+    y = hybrid_solution(car, t, u, stops=stops, dampers=dampers, leaves=leaves)
     n = car.model.M.shape[0]
     seat = y[car.model.dofs.index("seat")]
     assert np.max(np.abs(nl.y[0] - seat)) < 1e-6 * np.abs(seat).max()
@@ -149,6 +91,38 @@ def test_friction_against_hybrid_radau(elements):
                                                                       strict=True))
         assert fric[name]["dissipated_j"] == pytest.approx(slid, rel=1e-5)
         assert 0 < fric[name]["locked_s"] < t[-1]
+
+
+def test_every_element_against_the_hybrid_solution():
+    """mixer-6x4 over a 16 cm bump at 30 km/h with every element: tyres that leave the
+    ground, stops (the seat onto its end stops and the actuator onto its stroke's ends),
+    asymmetric dampers, both drive packs sliding and the seat's IFF loop (g = 100, leak
+    2 rad/s) saturating at 400 N: the seat and the actuator's force against Radau with the
+    stick, slip, clamp and release located by solve_ivp, to 1e-6 of their peaks."""
+    from mixervib.control.iff import IFFController
+    from mixervib.vehicles.catalogue import shipped_text
+
+    text = shipped_text("mixer-6x4")
+    car = load_vehicle("mixer-6x4")
+    t = time_grid(1.5, 1e-3)
+    road = {"road": signals.bump(0.16, 0.5, 30 / 3.6)}
+    u = assemble_inputs(car.state_space(), t, road, 30 / 3.6)
+    links = reference_model(text, "full", links=True)
+    dampers = [(d, tab["c_n_s_m"], damper_law(tab)) for d, tab in links.values()
+               if "up_c_n_s_m" in tab]
+    iff = seat_iff(text, 100.0, 2.0)
+    nl = simulate_nonlinear(car, t, road, ["seat_disp", "actuator_force"], speed_m_s=30 / 3.6,
+                            controller=IFFController(100.0, leak_rad_s=2.0),
+                            elements=("lift-off", "stops", "dampers", "friction", "saturation"))
+    assert nl.saturation["seat.actuator"]["count"] >= 1
+    assert sum(v["count"] for k, v in nl.stop_impacts.items() if "actuator" in k) >= 1
+    assert all(0 < f["locked_s"] < t[-1] for f in nl.leaf_friction.values())
+    y = hybrid_solution(car, t, u, stops=reference_model(text, "full", stops=True),
+                        dampers=dampers, leaves=leaves_of(text), iff=iff)
+    seat = y[car.model.dofs.index("seat")]
+    force = -iff.gain * y[-1]
+    assert np.max(np.abs(nl.y[0] - seat)) < 1e-6 * np.abs(seat).max()
+    assert np.max(np.abs(nl.y[1] - force)) < 1e-6 * iff.limit
 
 
 def test_a_leafs_loop_in_the_truck_is_the_energy_its_friction_dissipates():

@@ -71,8 +71,6 @@ def test_a_modes_form_solves_it_as_the_exponential_does():
         phi, g0, g1 = foh(A, Bw, tau)
         ref = phi @ x + g0 @ wa + g1 @ (wa + (wb - wa) * tau / h)
         assert np.allclose(form.state(x, wa, wb, h, tau), ref, rtol=0, atol=1e-13), tau
-    for got, ref in zip(form.step(h), foh(A, Bw, h), strict=True):
-        assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()
 
 
 @pytest.mark.parametrize("kernel", ["compiled", "numpy"])

@@ -24,10 +24,11 @@ from scipy.linalg import expm, lapack
 from mixervib.linear import kernels
 from mixervib.linear.kernels.events import slow_series
 from mixervib.linear.kernels.switched import guard_values
-from mixervib.linear.modal_time import hold_coefficients, modal_form
+from mixervib.linear.modal_time import hold_coefficients
 
 MODAL_COND_LIMIT = 1e6  # a mode's eigenvectors below this: its part-steps in modal form
-CACHE_ENTRIES = 2048  # modes' discretisations kept (about 40 kB each for mixer-6x4)
+CACHE_MODES = 2048  # modes kept: form, step and guards, about 60 kB for mixer-6x4 (120 MB)
+CACHE_ENTRIES = 3 * CACHE_MODES
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,20 +54,6 @@ class SwitchedForm:
         xi = slow_series(self.T0, self.Winv @ x, self.WB @ wa, self.WB @ ((wb - wa) / h), tau)
         return (self.V @ eta).real + self.W @ xi
 
-    def step(self, h: float):
-        """(Phi, G0, G1) of the first-order-hold step of length h, as :func:`foh` gives
-        them, from the modal and slow solutions (no matrix exponential)."""
-        e, c0, c1 = hold_coefficients(self.ev, h)
-        p = self.T0.shape[0]
-        eye, zero = np.eye(p), np.zeros((p, p))
-        E = slow_series(self.T0, eye, zero, zero, h)  # the slow block's gains
-        S0 = slow_series(self.T0, zero, eye, zero, h)
-        S1 = slow_series(self.T0, zero, zero, eye / h, h)
-        phi = (self.V @ (e[:, None] * self.Vinv)).real + self.W @ E @ self.Winv
-        g0 = (self.V @ ((c0 - c1)[:, None] * self.VB)).real + self.W @ (S0 - S1) @ self.WB
-        g1 = (self.V @ (c1[:, None] * self.VB)).real + self.W @ S1 @ self.WB
-        return phi, g0, g1
-
 
 def switched_form(A, Bw, cond_limit: float = MODAL_COND_LIMIT) -> SwitchedForm | None:
     """The mode's :class:`SwitchedForm`, or None where its fast part's eigenvectors are
@@ -80,17 +67,31 @@ def switched_form(A, Bw, cond_limit: float = MODAL_COND_LIMIT) -> SwitchedForm |
         if info < 0 or not np.all(np.isfinite(X)) or np.abs(X).max() > cond_limit:
             return None
     Q1, Q2 = Q[:, :p], Q[:, p:]
-    mf = modal_form(T[p:, p:], cond_limit) if p < n else None
-    if mf is None and p < n:
+    fast = _fast_part(T[p:, p:], cond_limit)
+    if fast is None:
         return None
+    ev, Vf, Vfinv = fast
     Winv = Q1.T - X @ Q2.T
-    if p == n:
-        V, Vinv, ev = np.zeros((n, 0)), np.zeros((0, n)), np.zeros(0)
-    else:
-        V, Vinv, ev = (Q1 @ X + Q2) @ mf.V, mf.Vinv @ Q2.T, mf.ev
+    V, Vinv = (Q1 @ X + Q2) @ Vf, Vfinv @ Q2.T
     c = np.ascontiguousarray
     return SwitchedForm(c(ev, complex), c(V, complex), c(Vinv, complex), c(Vinv @ Bw, complex),
                         c(T[:p, :p]), c(Q1), c(Winv), c(Winv @ Bw))
+
+
+def _fast_part(T22, cond_limit: float):
+    """(eigenvalues, V, V^-1) of the fast block, or None where V's condition number (the
+    1-norm estimate ||V|| ||V^-1||, within a factor n of the 2-norm's) passes the limit."""
+    if T22.shape[0] == 0:
+        return np.zeros(0), np.zeros((0, 0)), np.zeros((0, 0))
+    ev, V = np.linalg.eig(T22)
+    if not np.all(np.isfinite(ev)):
+        return None
+    try:
+        Vinv = np.linalg.inv(V)
+    except np.linalg.LinAlgError:
+        return None
+    cond = np.abs(V).sum(axis=0).max() * np.abs(Vinv).sum(axis=0).max()
+    return None if not np.isfinite(cond) or cond > cond_limit else (ev, V, Vinv)
 
 
 def _slow_first(A):
@@ -123,15 +124,12 @@ class Modes:
 
     def matrices(self, mode):
         """(A, Bw) of ``mode``: the model's plus each element's terms in its regime."""
-        def make():
-            M = np.hstack([self.A, self.Bw])
-            for j, regime in enumerate(mode):
-                term = self._term(j, regime)
-                if term is not None:
-                    M = M + term
-            return M[:, :self.n_x], M[:, self.n_x:]
-
-        return self._cached(("matrices", mode), make)
+        M = np.hstack([self.A, self.Bw])
+        for j, regime in enumerate(mode):
+            term = self._term(j, regime)
+            if term is not None:
+                M = M + term
+        return M[:, :self.n_x], M[:, self.n_x:]
 
     def _term(self, j, regime):
         """Element j's terms of [A | Bw] in ``regime`` (None: none): its correction's
@@ -180,7 +178,8 @@ class Modes:
 
     def _cached(self, key, make):
         """The cache's entry ``key``, made on a miss; the least recently used entries go
-        beyond :data:`CACHE_ENTRIES` (friction's sliders visit hundreds of modes)."""
+        beyond :data:`CACHE_ENTRIES` (on a rough road every element acting visits about a
+        hundred new modes a second)."""
         if key in self._cache:
             self._cache.move_to_end(key)
             return self._cache[key]
@@ -195,27 +194,33 @@ class Modes:
     def guards(self, mode):
         """The mode's guards as arrays for :func:`mixervib.linear.kernels.quiet_steps`."""
         def make():
-            rows = [(-1, None, None, 0.0, 0.0) if e.fixed else e.guard(r)
-                    for e, r in zip(self.elements, mode, strict=True)]
-            nz = self.n_x + self.Bw.shape[1]
-            zero = np.zeros(nz)
+            rows = [self._guard(j, r) for j, r in enumerate(mode)]
             types = np.array([g[0] for g in rows], dtype=np.int64)
-            r0 = np.array([zero if g[1] is None else g[1] for g in rows]).reshape(-1, nz)
-            r1 = np.array([zero if g[2] is None else g[2] for g in rows]).reshape(-1, nz)
+            r0, r1 = np.array([g[1] for g in rows]), np.array([g[2] for g in rows])
             lo = np.array([g[3] for g in rows], dtype=float)
             hi = np.array([g[4] for g in rows], dtype=float)
             return types, r0, r1, lo, hi
 
         return self._cached(("guards", mode), make)
 
-    def step(self, mode, h: float):
-        """(Phi, G0, G1) of the exact first-order-hold step of length h in ``mode``: from
-        its modal form where it has one, else by the matrix exponential."""
-        def make():
-            form = self.form(mode)
-            return foh(*self.matrices(mode), h) if form is None else form.step(h)
+    def _guard(self, j, regime):
+        """Element j's guard in ``regime`` (type -1, zero rows: it never changes)."""
+        key = ("guard", j, regime)
+        if key not in self._terms:
+            e = self.elements[j]
+            zero = np.zeros(self.n_x + self.Bw.shape[1])
+            kind, r0, r1, lo, hi = (-1, None, None, 0.0, 0.0) if e.fixed else e.guard(regime)
+            self._terms[key] = (kind, zero if r0 is None else r0, zero if r1 is None else r1,
+                                lo, hi)
+        return self._terms[key]
 
-        return self._cached((mode, h), make)
+    def step(self, mode, h: float):
+        """(Phi, G0, G1) of the exact first-order-hold step of length h in ``mode``, by the
+        matrix exponential: the quiet steps repeat it thousands of times, and built from
+        the modal form instead (2.5x quicker) the linear limit drifted from the linear
+        engine's to 1.2e-9 of the seat's acceleration, against 1.2e-10 by the exponential
+        (4.9e-10 with only Phi by the exponential)."""
+        return self._cached((mode, h), lambda: foh(*self.matrices(mode), h))
 
 
 def foh(A, B, h):

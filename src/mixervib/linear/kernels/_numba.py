@@ -22,3 +22,13 @@ def inlined(*functions):
     jit = njit(cache=True, nogil=True, error_model="numpy", fastmath={"contract"},
                inline="always")
     return tuple(jit(f) for f in functions)
+
+
+def helpers(*functions):
+    """A kernel's steps compiled as functions of their own (each cached, called from the
+    kernel and left to LLVM to inline): quicker to compile than :func:`inlined` where the
+    steps are many and call each other; the Python functions where numba is absent."""
+    if njit is None:
+        return functions
+    jit = njit(cache=True, nogil=True, error_model="numpy")
+    return tuple(jit(f) for f in functions)

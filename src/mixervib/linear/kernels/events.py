@@ -21,9 +21,8 @@ events to the root's tolerance (tested).
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import brentq
 
-from mixervib.linear.kernels._numba import inlined, njit
+from mixervib.linear.kernels._numba import helpers, njit
 
 EPS = float(np.finfo(float).eps)
 
@@ -147,7 +146,7 @@ def _brent(kind, ev, h, eta, ba, bd, p0, p1, T0, xi0, bx, cx, s0, s1, q0, q1, wa
     return b
 
 
-_value, _dot, _gains, _slow, _switch, _brent = inlined(guard_of, _dot, _gains, _slow,
+_value, _dot, _gains, _slow, _switch, _brent = helpers(guard_of, _dot, _gains, _slow,
                                                         _switch, _brent)
 
 
@@ -239,7 +238,7 @@ def _state(ev, tau, h, eta, ba, bd, V, T0, xi0, bx, cx, W, xi, out):
             out[j] += _dot(W[j], xi)
 
 
-_rows, _first_zero, _state = inlined(_rows, _first_zero, _state)
+_rows, _first_zero, _state = helpers(_rows, _first_zero, _state)
 locate_compiled = (njit(cache=True, nogil=True, error_model="numpy")(_locate)
                    if njit is not None else None)
 
@@ -270,6 +269,8 @@ def slow_series(T0, xi0, b, c, tau):
 def locate_numpy(types, r0, r1, lo, hi, ev, V, Vinv, VB, T0, W, Winv, WB, x, x_end, have_end,
                  wa, wb, h, flags, x_tau, changed):
     """The same search with numpy's products and scipy's ``brentq``."""
+    from scipy.optimize import brentq  # the twin only: scipy.optimize off the import path
+
     n = x.shape[0]
     eta, ba, bd = Vinv @ x, VB @ wa, VB @ (wb - wa)
     xi0, bx, cx = Winv @ x, WB @ wa, WB @ (wb - wa) / h

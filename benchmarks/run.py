@@ -374,6 +374,36 @@ def case_import():
             "ratio": 0.3 / statistics.median(times), "max_rel_error": 0.0}
 
 
+COLD_START_SCRIPT = """
+import sys, time
+t = time.perf_counter()
+from mixervib.cli import main
+main(["modes"])
+print(time.perf_counter() - t, file=sys.stderr)
+print(" ".join(sorted(m for m in ("numba", "matplotlib", "scipy.optimize", "scipy.signal",
+                                   "scipy.stats", "scipy.sparse", "scipy.integrate")
+                      if m in sys.modules)), file=sys.stderr)
+"""
+
+
+def case_cold_start():
+    """``mixervib modes`` from a new interpreter (its kernels' cache warm), wall time: the
+    interpreter's start, the imports, the parser, the command; median of 5 after one."""
+    def once():
+        t0 = time.perf_counter()
+        run = subprocess.run([sys.executable, "-c", COLD_START_SCRIPT], capture_output=True,
+                             text=True, check=True)
+        return time.perf_counter() - t0, run.stderr.split("\n")
+
+    once()
+    runs = [once() for _ in range(5)]
+    heavy = runs[0][1][1] or "none"
+    return {"case": f"cold start: mixervib modes (heavy modules loaded: {heavy})",
+            "ours_s": statistics.median(r[0] for r in runs), "baseline": "wall time (target 0.5 s)",
+            "baseline_s": 0.5, "ratio": 0.5 / statistics.median(r[0] for r in runs),
+            "max_rel_error": 0.0}
+
+
 def fem_timings(params) -> list[dict]:
     """Mesh, assembly, static solve and eigen solve of the default FE truck, each timed."""
     try:
@@ -564,6 +594,7 @@ def main(argv=None) -> int:
         ("nonlinear, every element", lambda: case_nonlinear_every(args.nonlinear_s,
                                                                   args.repeat)),
         ("import", case_import),
+        ("cold start", case_cold_start),
         ("streamed record", lambda: case_stream(10 * args.steps)),
         ("study throughput", lambda: case_study_throughput(args.repeat)),
         ("study on Dask", lambda: case_study_dask(

@@ -93,3 +93,39 @@ def test_modal_result_dict_contract(paper):
         assert set(m["energy"]) == set(paper.dofs) == set(m["shape"])
     w = [m["omega_rad_s"] for m in d["modes"]]
     assert w == sorted(w)
+
+
+def test_best_pairs_is_scipys_linear_sum_assignment():
+    """The modes' pairing (minimum-weight bipartite matching, scipy.sparse.csgraph) against
+    scipy.optimize.linear_sum_assignment on random square and rectangular scores: the same
+    pairs; on tied scores (a symmetric vehicle's repeated modes) the same total."""
+    from scipy.optimize import linear_sum_assignment
+
+    from mixervib.linear.modal import best_pairs
+
+    rng = np.random.default_rng(4)
+    for shape in [(1, 3), (3, 1), (5, 5), (8, 6), (6, 8), (12, 12)]:
+        for _ in range(50):
+            score = rng.random(shape)
+            ref, got = linear_sum_assignment(-score), best_pairs(score)
+            assert np.array_equal(ref[0], got[0]) and np.array_equal(ref[1], got[1])
+    tied = np.kron(np.eye(3), np.ones((2, 2))) * 0.9 + 0.05
+    ref, got = linear_sum_assignment(-tied), best_pairs(tied)
+    assert tied[got].sum() == pytest.approx(tied[ref].sum(), rel=1e-15)
+
+
+def test_modes_keeps_the_heavy_modules_off_its_path():
+    """`mixervib modes` (the command line's cold start, issue 16) loads none of numba,
+    matplotlib, scipy.optimize, .signal, .stats or .integrate, control, dask or pyarrow:
+    the parser's choices come from import-free modules and each analysis imports what it
+    needs. (Its time is a `make bench` row, not asserted here.)"""
+    import subprocess
+    import sys
+
+    heavy = ("numba", "matplotlib", "scipy.optimize", "scipy.signal", "scipy.stats",
+             "scipy.integrate", "control", "dask", "pyarrow")
+    script = ("import sys\nfrom mixervib.cli import main\nmain(['modes'])\n"
+              f"print(sorted(m for m in {heavy!r} if m in sys.modules), file=sys.stderr)")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         check=True)
+    assert run.stderr.strip().splitlines()[-1] == "[]"

@@ -146,7 +146,7 @@ def register(add):
 
 
 def _ride_parser(add):
-    from mixervib.comfort.ride import CONTROLS, GD_N0_RANGE, METHODS
+    from mixervib.comfort.options import CONTROLS, GD_N0_RANGE, METHODS
     from mixervib.control.iff import GAIN_MAX
     from mixervib.excitation.sources import MAX_DRUM_RPM, MAX_ENGINE_RPM
 

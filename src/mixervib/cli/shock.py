@@ -28,7 +28,7 @@ def cmd_shock(args):
 
 
 def register(add):
-    from mixervib.comfort.shock import EVENTS, HEIGHT_MAX_M
+    from mixervib.comfort.options import EVENTS, HEIGHT_MAX_M
 
     p = add("shock", cmd_shock, "a pothole, hump or kerb: the seat's peaks, VDV and the "
             "ISO 2631-5 spinal dose (Se, Sed, R)")

@@ -32,6 +32,7 @@ import numpy as np
 
 from mixervib.comfort import metrics
 from mixervib.comfort.equivalent import check_nonlinear, equivalent_vehicle
+from mixervib.comfort.options import CONTROLS, GD_N0_RANGE, METHODS
 from mixervib.comfort.ride_result import (
     AXES,
     GAIN_UNITS,
@@ -58,13 +59,10 @@ from mixervib.vehicles.nonlinear import (
 N_MIN = 0.011  # cycles/m
 FS_TIME_HZ = 2000.0
 SETTLE_S = 5.0
-CONTROLS = ("none", "iff", "skyhook")
-METHODS = ("spectral", "time")
 DEFAULT_GAINS = {"none": 0.0, "iff": 20.0, "skyhook": 2000.0}
 """Gain of each controller when none is given: IFF g in rad/s (the paper's), skyhook
 c_sky in N s/m."""
 SKYHOOK_MAX = 1.0e6  # N s/m
-GD_N0_RANGE = (1.0e-9, 1.0)  # m^3: ISO 8608's classes span 16e-6 (A) to 0.26 (H)
 
 
 def _system(car, control: str, gain: float, leg: str):

@@ -16,6 +16,7 @@ import numpy as np
 
 from mixervib.checks import one_of, within
 from mixervib.comfort import metrics, spinal
+from mixervib.comfort.options import EVENTS, HEIGHT_MAX_M
 from mixervib.comfort.ride_result import AXES
 from mixervib.comfort.weighting import weight_signal
 from mixervib.display import Result
@@ -25,9 +26,6 @@ from mixervib.linear.time import time_grid
 from mixervib.plotting import panels
 from mixervib.vehicles.nonlinear import check_nonlinear_steps, simulate_nonlinear
 
-EVENTS = {"pothole": "pothole", "hump": "hump", "kerb": "road-step"}
-"""The shock events and the road signal each is (:mod:`mixervib.excitation.events`)."""
-HEIGHT_MAX_M = {"pothole": 0.3, "hump": 0.25, "kerb": 0.3}
 FS_HZ = 1000.0
 AFTER_S = 2.5
 """The record runs this long after the last axle has met the event, s."""

@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from mixervib.control.iff import (
     GAIN_MAX,
@@ -30,6 +29,8 @@ GAIN_MAX_MIN = 1e-6  # rad/s: the smallest gain-max (the locus starts 1e-6 of it
 
 def _match(prev: np.ndarray, new: np.ndarray) -> np.ndarray:
     cost = np.abs(prev[:, None] - new[None, :])
+    from scipy.optimize import linear_sum_assignment  # off the command line's import path
+
     _, cols = linear_sum_assignment(cost)
     return new[cols]
 
@@ -235,6 +236,8 @@ def pair_poles_with_zeros(poles_up: np.ndarray, zeros: np.ndarray) -> list[compl
         return [0j] * len(poles_up)
     cands = np.array(cands)
     cost = np.abs(poles_up[:, None] - cands[None, :])
+    from scipy.optimize import linear_sum_assignment
+
     rows, cols = linear_sum_assignment(cost)
     out = [0j] * len(poles_up)
     for r, c in zip(rows, cols, strict=True):

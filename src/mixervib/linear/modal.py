@@ -6,13 +6,27 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import linalg
-from scipy.optimize import linear_sum_assignment
 
 from mixervib.display import Result, esc, fmt
 from mixervib.errors import lookup
 from mixervib.linear.engine import state_matrix
 from mixervib.lumped.assembly import SecondOrderModel
 from mixervib.plotting.modes import mode_shapes
+
+
+def best_pairs(score: np.ndarray):
+    """(rows, columns) pairing each row with a column (or each column with a row, whichever
+    are fewer) for the largest total ``score``: scipy's minimum-weight full bipartite
+    matching on weights max - score + 1 (all positive, so every pair is an edge). The same
+    optimum as ``scipy.optimize.linear_sum_assignment(-score)`` (tested) without importing
+    scipy.optimize (a quarter of ``mixervib modes``' start)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import min_weight_full_bipartite_matching
+
+    weight = csr_matrix(score.max() - score + 1.0)
+    rows, cols = min_weight_full_bipartite_matching(weight)
+    order = np.argsort(rows)
+    return rows[order], cols[order]
 
 
 def mac(phi_a, phi_b) -> np.ndarray:
@@ -191,8 +205,7 @@ def modes(system) -> ModalResult:
     osc = np.flatnonzero(ev.imag > 1e-9 * np.maximum(1.0, np.abs(ev)))
     matched = set()
     if osc.size:
-        score = mac(phi, disp[:, osc])
-        rows, cols = linear_sum_assignment(-score)
+        rows, cols = best_pairs(mac(phi, disp[:, osc]))
         for r, c in zip(rows, cols, strict=True):
             p = ev[osc[c]]
             poles[r], wn_d[r], zeta[r] = p, abs(p), -p.real / abs(p)

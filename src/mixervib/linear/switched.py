@@ -34,7 +34,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from mixervib.errors import AnalysisInputError
 from mixervib.linear import kernels
@@ -165,6 +164,8 @@ def _first_event(modes, mode, x, wa, wb, h, x_end, flags):
     """(tau, elements, x(tau)) of the earliest change within (0, h] and every element that
     changes then (within 1e-9 of the step), or None, by the matrix exponential (a mode
     without a modal form); ``flags`` as :func:`mixervib.linear.kernels.locate` takes them."""
+    from scipy.optimize import brentq  # this search only: scipy.optimize off the import path
+
     crossed = [j for j in modes.crossed(mode, np.concatenate([x_end, wb])) if flags[j] != 2]
     if not crossed:
         return None

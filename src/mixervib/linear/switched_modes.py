@@ -217,7 +217,7 @@ class Modes:
     def step(self, mode, h: float):
         """(Phi, G0, G1) of the exact first-order-hold step of length h in ``mode``, by the
         matrix exponential: the quiet steps repeat it thousands of times, and built from
-        the modal form instead (2.5x quicker) the linear limit drifted from the linear
+        the modal form instead (1.6x quicker) the linear limit drifted from the linear
         engine's to 1.2e-9 of the seat's acceleration, against 1.2e-10 by the exponential
         (4.9e-10 with only Phi by the exponential)."""
         return self._cached((mode, h), lambda: foh(*self.matrices(mode), h))

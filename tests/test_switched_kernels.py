@@ -101,3 +101,20 @@ def test_the_event_search_finds_a_drifting_bodys_crossing(kernel):
     assert tau == pytest.approx(exact, rel=1e-10, abs=1e-12 * h)
     assert changed[0] == 1 and x_tau[2] == pytest.approx(level, rel=1e-9)
     assert x_end[2] == pytest.approx(h - g * h * h / 2, rel=1e-12)
+
+
+def test_a_mode_without_a_modal_form_is_searched_by_the_exponential(monkeypatch):
+    """The fallback for a mode whose fast part has no trustworthy eigenvectors (none is
+    known on the shipped vehicles): every mode forced onto it, the run where every element
+    acts gives the same events (1e-10 s; measured 1.6e-12) and outputs (1e-8 of their
+    range; measured 1.4e-11)."""
+    from mixervib.linear import switched_modes
+
+    modal = _run()
+    monkeypatch.setattr(switched_modes, "switched_form", lambda A, Bw: None)
+    dense = _run()
+    assert len(modal.events) == len(dense.events) > 50
+    times = np.array([e[0] for e in modal.events]) - np.array([e[0] for e in dense.events])
+    assert np.abs(times).max() < 1e-10
+    scale = np.abs(dense.y).max(axis=1, keepdims=True)
+    assert np.max(np.abs(modal.y - dense.y) / scale) < 1e-8

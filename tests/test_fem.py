@@ -259,3 +259,75 @@ def test_fe_on_a_spatial_vehicle_is_one_line(capsys):
     assert main(["fem", "static", "--vehicle", "mixer-6x4-3d"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "planar" in err and "mixer-6x4" in err
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_element_matrices_are_scikit_fems_assembly(order):
+    """The batched element matrices summed into K and M against scikit-fem's ``asm`` of
+    the same bilinear forms (2 mu eps:eps + lambda tr tr; rho u.v) on a mesh of random
+    materials, P1 and P2 (whose quadrature has a negative weight): 1e-13 of the largest
+    entry (measured 5e-16)."""
+    from skfem import (
+        Basis,
+        BilinearForm,
+        ElementTetP0,
+        ElementTetP1,
+        ElementTetP2,
+        ElementVector,
+        MeshTet,
+        asm,
+    )
+    from skfem.helpers import ddot, dot, sym_grad, trace
+
+    from mixervib.fem.element_matrices import assemble_global, element_matrices
+
+    mesh = MeshTet().refined(2)
+    basis = Basis(mesh, ElementVector({1: ElementTetP1(), 2: ElementTetP2()}[order]))
+    b0 = basis.with_element(ElementTetP0())
+    rng = np.random.default_rng(5)
+    E, nu, rho = (b0.interpolate(rng.uniform(lo, hi, mesh.nelements))
+                  for lo, hi in ((1e9, 2e11), (0.0, 0.45), (1e3, 8e3)))
+
+    @BilinearForm
+    def stiffness(u, v, w):
+        lam = w.E * w.nu / ((1 + w.nu) * (1 - 2 * w.nu))
+        mu = w.E / (2 * (1 + w.nu))
+        return 2 * mu * ddot(sym_grad(u), sym_grad(v)) + lam * trace(sym_grad(u)) * trace(
+            sym_grad(v))
+
+    @BilinearForm
+    def mass(u, v, w):
+        return w.rho * dot(u, v)
+
+    K, M = assemble_global(basis, *element_matrices(basis, *(np.asarray(f) for f in
+                                                             (E, nu, rho))))
+    for ours, ref in ((K, asm(stiffness, basis, E=E, nu=nu)), (M, asm(mass, basis, rho=rho))):
+        ref = ref.tocsr()
+        assert abs(ours - ref).max() <= 1e-13 * abs(ref).max()
+
+
+def test_pardiso_and_superlu_give_the_same_answers():
+    """The FE solver (mixervib.fem.solver): PARDISO's SPD factor against SuperLU on a steel
+    cube's stiffness clamped on one face, and its shifted form K + M, three right-hand
+    sides at once and one: 1e-10 of the solution (direct solves of the same matrix;
+    measured 8e-15)."""
+    from skfem import Basis, ElementTetP0, ElementTetP1, ElementVector, MeshTet
+
+    from mixervib.fem import solver
+    from mixervib.fem.element_matrices import assemble_global, element_matrices
+
+    if solver.pypardiso is None:
+        pytest.skip("pypardiso is not installed (MKL has no wheel here): SuperLU only")
+    mesh = MeshTet().refined(3)
+    basis = Basis(mesh, ElementVector(ElementTetP1()))
+    ones = np.ones(basis.with_element(ElementTetP0()).dx.shape)
+    K, M = assemble_global(basis, *element_matrices(basis, 2.1e11 * ones, 0.3 * ones,
+                                                    7850.0 * ones))
+    free = np.setdiff1d(np.arange(basis.N), basis.get_dofs(lambda x: x[0] == 0.0).all())
+    K, M = K[free][:, free].tocsr(), M[free][:, free].tocsr()
+    rhs = np.random.default_rng(2).standard_normal((K.shape[0], 3))
+    for A in (K, (K + M).tocsr()):
+        ref = solver.Factor(A, "superlu").solve(rhs)
+        got = solver.Factor(A, "pardiso")
+        assert np.abs(got.solve(rhs) - ref).max() <= 1e-10 * np.abs(ref).max()
+        assert np.abs(got.solve(rhs[:, 0]) - ref[:, 0]).max() <= 1e-10 * np.abs(ref).max()

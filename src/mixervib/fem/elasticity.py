@@ -21,37 +21,19 @@ class Assembled:
 
 
 def assemble(fe, order: int = 1) -> Assembled:
-    """Stiffness and consistent mass matrices with the parts' materials."""
-    from skfem import (
-        Basis,
-        BilinearForm,
-        ElementTetP0,
-        ElementTetP1,
-        ElementTetP2,
-        ElementVector,
-        asm,
-    )
-    from skfem.helpers import ddot, dot, sym_grad, trace
+    """Stiffness and consistent mass matrices with the parts' materials: scikit-fem's
+    basis and quadrature, every element's matrix in batched products
+    (:mod:`mixervib.fem.element_matrices`, equal to scikit-fem's ``asm`` to 1e-15)."""
+    from skfem import Basis, ElementTetP0, ElementTetP1, ElementTetP2, ElementVector
+
+    from mixervib.fem.element_matrices import assemble_global, element_matrices
 
     elem = {1: ElementTetP1(), 2: ElementTetP2()}[order]
     basis = Basis(fe.mesh, ElementVector(elem))
     b0 = basis.with_element(ElementTetP0())
-    E, nu, rho = (b0.interpolate(fe.element_field(a)) for a in ("E", "nu", "rho"))
-
-    @BilinearForm
-    def stiffness(u, v, w):
-        lam = w.E * w.nu / ((1 + w.nu) * (1 - 2 * w.nu))
-        mu = w.E / (2 * (1 + w.nu))
-        eu, ev = sym_grad(u), sym_grad(v)
-        return 2 * mu * ddot(eu, ev) + lam * trace(eu) * trace(ev)
-
-    @BilinearForm
-    def mass(u, v, w):
-        return w.rho * dot(u, v)
-
-    K = asm(stiffness, basis, E=E, nu=nu)
-    M = asm(mass, basis, rho=rho)
-    return Assembled(fe, basis, K.tocsr(), M.tocsr(), order)
+    E, nu, rho = (np.asarray(b0.interpolate(fe.element_field(a))) for a in ("E", "nu", "rho"))
+    K, M = assemble_global(basis, *element_matrices(basis, E, nu, rho))
+    return Assembled(fe, basis, K, M, order)
 
 
 def gravity_load(a: Assembled, g: float = G_STANDARD) -> np.ndarray:
@@ -146,10 +128,14 @@ def stress_component(a: Assembled, u: np.ndarray, i: int, j: int) -> np.ndarray:
 
 
 def solve_static(a: Assembled, f: np.ndarray, fixed: np.ndarray) -> np.ndarray:
-    """Displacements (m) under ``f`` with the DOFs ``fixed`` held at zero."""
-    from skfem import condense, solve
+    """Displacements (m) under ``f`` with the DOFs ``fixed`` held at zero (the sparse SPD
+    solver of :mod:`mixervib.fem.solver`)."""
+    from mixervib.fem.solver import Factor
 
-    return solve(*condense(a.K, f, D=fixed))
+    free = np.setdiff1d(np.arange(a.K.shape[0]), fixed)
+    u = np.zeros(a.K.shape[0])
+    u[free] = Factor(a.K[free][:, free]).solve(f[free])
+    return u
 
 
 def solve_modes(a: Assembled, fixed: np.ndarray, n: int = 10, shift: float = -1.0):
@@ -157,17 +143,22 @@ def solve_modes(a: Assembled, fixed: np.ndarray, n: int = 10, shift: float = -1.
 
     Shift-invert Lanczos (``scipy.sparse.linalg.eigsh``) on the constrained generalised
     problem K phi = omega^2 M phi, shifted by ``shift`` (rad/s)^2 below zero so that
-    rigid-body modes (K singular) factorise too. The Lanczos start vector is seeded, so
-    that the same model gives the same modes to the last digit (ARPACK's own random start
-    moved them by up to 1e-9 from run to run).
+    rigid-body modes (K singular) factorise too; K - shift M factored once by the sparse SPD
+    solver (:mod:`mixervib.fem.solver`) and its factor used at every Lanczos step. The
+    Lanczos start vector is seeded, so that the same model gives the same modes to the
+    last digit (ARPACK's own random start moved them by up to 1e-9 from run to run).
     """
-    from scipy.sparse.linalg import eigsh
+    from scipy.sparse.linalg import LinearOperator, eigsh
+
+    from mixervib.fem.solver import Factor
 
     free = np.setdiff1d(np.arange(a.K.shape[0]), fixed)
     Kf = a.K[free][:, free]
     Mf = a.M[free][:, free]
+    factor = Factor((Kf - shift * Mf).tocsr())
+    op = LinearOperator(Kf.shape, matvec=factor.solve, dtype=float)
     v0 = np.random.default_rng(0).standard_normal(Kf.shape[0])
-    lam, vec = eigsh(Kf, k=n, M=Mf, sigma=shift, which="LM", v0=v0)
+    lam, vec = eigsh(Kf, k=n, M=Mf, sigma=shift, which="LM", v0=v0, OPinv=op)
     order = np.argsort(lam)
     lam, vec = lam[order], vec[:, order]
     shapes = np.zeros((a.K.shape[0], n))

@@ -1,0 +1,72 @@
+"""Isotropic elasticity's stiffness and consistent mass, every element's matrix at once.
+
+scikit-fem's ``asm`` evaluates a bilinear form once per pair of local basis functions
+(144 pairs for vector P1 tetrahedra, 900 for P2), each on arrays of every element's
+quadrature points. Here the same integrals, on the same basis and quadrature (scikit-fem's
+``Basis``: its functions' values and gradients and its ``dx``), are taken for all pairs in
+one batched matrix product per block of elements:
+
+- stiffness: K_e = sum over quadrature points of dx (2 mu B' W B + lambda t t'), B the
+  strains (xx, yy, zz, 2xy, 2yz, 2xz) of the local functions, W = diag(1, 1, 1, 1/2, 1/2,
+  1/2), t their divergences; the form 2 mu eps(u):eps(v) + lambda tr eps(u) tr eps(v);
+- mass: M_e = sum of dx rho v_i . v_j.
+
+The element matrices are then summed into the global ones by their DOFs, as ``asm`` does
+(tested against it to 1e-12).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+BLOCK = 2048  # elements per block: the block's arrays stay within a few tens of MB
+
+
+def _strains(grads: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(B, t) from the gradients (local, 3, 3, elements, points): B (local, 6, elements,
+    points), its shear rows times sqrt(1/2) (so that B'B carries W), and the divergences t
+    (local, elements, points)."""
+    g = grads
+    h = np.sqrt(0.5)
+    B = np.stack([g[:, 0, 0], g[:, 1, 1], g[:, 2, 2], h * (g[:, 0, 1] + g[:, 1, 0]),
+                  h * (g[:, 1, 2] + g[:, 2, 1]), h * (g[:, 0, 2] + g[:, 2, 0])], axis=1)
+    t = g[:, 0, 0] + g[:, 1, 1] + g[:, 2, 2]
+    return B, t
+
+
+def element_matrices(basis, E: np.ndarray, nu: np.ndarray, rho: np.ndarray):
+    """(K_e, M_e), each (elements, local, local): ``E`` (Pa), ``nu``, ``rho`` (kg/m^3) at
+    the quadrature points (elements, points), as the basis interpolates them."""
+    n_el, n_loc = basis.dx.shape[0], len(basis.basis)
+    Ke = np.empty((n_el, n_loc, n_loc))
+    Me = np.empty((n_el, n_loc, n_loc))
+    lam = E * nu / ((1 + nu) * (1 - 2 * nu))
+    mu = E / (2 * (1 + nu))
+    for lo in range(0, n_el, BLOCK):
+        sl = slice(lo, min(lo + BLOCK, n_el))
+        dx, n = basis.dx[sl], sl.stop - sl.start  # (the weights may be negative: no sqrt)
+        grads = np.stack([f[0].grad[:, :, sl] for f in basis.basis])  # (loc, 3, 3, e, q)
+        B, t = _strains(grads)  # (loc, 6, e, q), (loc, e, q)
+        Bf = B.transpose(2, 0, 1, 3).reshape(n, n_loc, -1)
+        Bg = (B * (2 * mu[sl] * dx)).transpose(2, 0, 1, 3).reshape(n, n_loc, -1)
+        tf, tg = t.transpose(1, 0, 2), (t * (lam[sl] * dx)).transpose(1, 0, 2)
+        Ke[sl] = Bf @ Bg.transpose(0, 2, 1) + tf @ tg.transpose(0, 2, 1)
+        vals = np.stack([np.asarray(f[0])[:, sl] for f in basis.basis])  # (loc, 3, e, q)
+        Vf = vals.transpose(2, 0, 1, 3).reshape(n, n_loc, -1)
+        Vg = (vals * (rho[sl] * dx)).transpose(2, 0, 1, 3).reshape(n, n_loc, -1)
+        Me[sl] = Vf @ Vg.transpose(0, 2, 1)
+    return Ke, Me
+
+
+def assemble_global(basis, *element_sets: np.ndarray) -> list:
+    """The global sparse matrices (CSR) of each set of element matrices, summed by their
+    DOFs (scipy's COO to CSR: quicker here than sorting the shared pattern once)."""
+    from scipy.sparse import coo_matrix
+
+    dofs = basis.element_dofs.T  # (elements, local)
+    out = []
+    for e in element_sets:
+        rows = np.broadcast_to(dofs[:, :, None], e.shape).ravel()
+        cols = np.broadcast_to(dofs[:, None, :], e.shape).ravel()
+        out.append(coo_matrix((e.ravel(), (rows, cols)), shape=(basis.N, basis.N)).tocsr())
+    return out

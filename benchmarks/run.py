@@ -412,6 +412,7 @@ def fem_timings(params) -> list[dict]:
         return []
     from mixervib.fem.analysis import supports
     from mixervib.fem.elasticity import assemble, gravity_load, solve_modes, solve_static
+    from mixervib.fem.solver import SOLVER
     from mixervib.fem.truck import truck_mesh
 
     rows = []
@@ -426,12 +427,82 @@ def fem_timings(params) -> list[dict]:
     fixed = supports(a)
     t0 = time.perf_counter()
     solve_static(a, gravity_load(a), fixed)
-    rows.append({"step": "static solve (gravity)", "seconds": time.perf_counter() - t0})
+    rows.append({"step": f"static solve (gravity, {SOLVER})",
+                 "seconds": time.perf_counter() - t0})
     t0 = time.perf_counter()
     solve_modes(a, fixed, 10)
-    rows.append({"step": "eigen solve (10 modes, shift-invert)",
+    rows.append({"step": f"eigen solve (10 modes, shift-invert, {SOLVER})",
                  "seconds": time.perf_counter() - t0})
     return rows
+
+
+def _fe_baseline(fe, fixed_of):
+    """Static + 10 modes as scikit-fem's own assembly (``asm`` of the two forms) and
+    SuperLU (``skfem.solve``; eigsh's shift-invert factors with splu) do them: the path
+    before the batched element matrices and PARDISO."""
+    from scipy.sparse.linalg import eigsh
+    from skfem import (
+        Basis,
+        BilinearForm,
+        ElementTetP0,
+        ElementTetP1,
+        ElementVector,
+        asm,
+        condense,
+        solve,
+    )
+    from skfem.helpers import ddot, dot, sym_grad, trace
+
+    from mixervib.fem.elasticity import Assembled, gravity_load
+
+    basis = Basis(fe.mesh, ElementVector(ElementTetP1()))
+    b0 = basis.with_element(ElementTetP0())
+    E, nu, rho = (b0.interpolate(fe.element_field(k)) for k in ("E", "nu", "rho"))
+
+    @BilinearForm
+    def stiffness(u, v, w):
+        lam = w.E * w.nu / ((1 + w.nu) * (1 - 2 * w.nu))
+        mu = w.E / (2 * (1 + w.nu))
+        return 2 * mu * ddot(sym_grad(u), sym_grad(v)) + lam * trace(sym_grad(u)) * trace(
+            sym_grad(v))
+
+    @BilinearForm
+    def mass(u, v, w):
+        return w.rho * dot(u, v)
+
+    a = Assembled(fe, basis, asm(stiffness, basis, E=E, nu=nu).tocsr(),
+                  asm(mass, basis, rho=rho).tocsr(), 1)
+    fixed = fixed_of(a)
+    solve(*condense(a.K, gravity_load(a), D=fixed))
+    free = np.setdiff1d(np.arange(a.K.shape[0]), fixed)
+    v0 = np.random.default_rng(0).standard_normal(free.size)
+    lam = eigsh(a.K[free][:, free], k=10, M=a.M[free][:, free], sigma=-1.0, which="LM",
+                v0=v0, return_eigenvectors=False)
+    return np.sqrt(np.sort(lam))
+
+
+def case_fem(params, repeat):
+    """The default FE truck's assembly, static solve (gravity) and 10 modes, the mesh
+    made once: ours (batched element matrices, mixervib.fem.solver's solver) against
+    scikit-fem's assembly and SuperLU."""
+    from mixervib.fem.analysis import supports
+    from mixervib.fem.elasticity import assemble, gravity_load, solve_modes, solve_static
+    from mixervib.fem.solver import SOLVER
+    from mixervib.fem.truck import truck_mesh
+
+    fe = truck_mesh(params)
+
+    def ours_fn():
+        a = assemble(fe)
+        fixed = supports(a)
+        solve_static(a, gravity_load(a), fixed)
+        return solve_modes(a, fixed, 10)[0]
+
+    ours = timed(ours_fn, max(1, repeat // 3))
+    base = timed(lambda: _fe_baseline(fe, supports), 1)
+    return row(f"FE truck: assembly + static + 10 modes ({fe.n_elements} tetrahedra, "
+               f"{SOLVER})", ours, "scikit-fem asm + SuperLU", base,
+               rel_error(ours[3], base[3]))
 
 
 STUDY_BENCH = """
@@ -595,6 +666,7 @@ def main(argv=None) -> int:
                                                                   args.repeat)),
         ("import", case_import),
         ("cold start", case_cold_start),
+        ("FE", lambda: case_fem(car.params, args.repeat)),
         ("streamed record", lambda: case_stream(10 * args.steps)),
         ("study throughput", lambda: case_study_throughput(args.repeat)),
         ("study on Dask", lambda: case_study_dask(

@@ -28,6 +28,11 @@ OPTIMISER = {"optimise": (1e-8, {"evaluations"})}
 within its tolerance (ftol 1e-9). Its answers are compared to 1e-8 (the variables, the
 objective and each constraint's value and margin, the margins to 1e-8 of their limits),
 and its number of evaluations is not compared."""
+FE_COMMANDS = {"fem", "verify"}
+"""The golden FE numbers are PARDISO's (mixervib.fem.solver, x86-64). Where only SuperLU is
+installed the same direct solves round differently: the FE answers move by up to 4e-9 and
+verify's FE errors (differences of nearly equal numbers) by up to 3e-7 of themselves, so
+those commands are compared to 1e-6 there."""
 SKIP_KEYS = {"seconds", "output", "files", "report", "results", "plot", "csv", "mat_file",
              "file", "vtu", "params_file"}
 
@@ -129,6 +134,10 @@ def test_readme_command_gives_its_golden_numbers(argv, golden, tmp):
     key = " ".join(argv)
     assert key in golden, f"no golden output for {key}: python tests/test_golden.py --write"
     rtol, skip = OPTIMISER.get(argv[0], (RTOL, frozenset()))
+    if argv[0] in FE_COMMANDS:
+        from mixervib.fem.solver import SOLVER
+
+        rtol = RTOL if SOLVER == "pardiso" else 1e-6
     diffs = compare(run_json(argv, tmp), golden[key], rtol=rtol, skip=skip)
     assert not diffs, f"{key}: {len(diffs)} differences, first: {diffs[:5]}"
 

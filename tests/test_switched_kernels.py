@@ -118,3 +118,15 @@ def test_a_mode_without_a_modal_form_is_searched_by_the_exponential(monkeypatch)
     assert np.abs(times).max() < 1e-10
     scale = np.abs(dense.y).max(axis=1, keepdims=True)
     assert np.max(np.abs(modal.y - dense.y) / scale) < 1e-8
+
+
+def test_a_schur_form_that_fails_leaves_the_mode_to_the_exponential(monkeypatch):
+    """LAPACK's Schur iteration failing for a mode gives it no form (the exponential's
+    search above takes it), not an error."""
+    from mixervib.linear import switched_modes
+
+    def fails(A):
+        raise np.linalg.LinAlgError("dgees did not converge")
+
+    monkeypatch.setattr(switched_modes, "_slow_first", fails)
+    assert switched_modes.switched_form(*_drifting_system()) is None

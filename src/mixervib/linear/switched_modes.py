@@ -59,7 +59,10 @@ def switched_form(A, Bw, cond_limit: float = MODAL_COND_LIMIT) -> SwitchedForm |
     """The mode's :class:`SwitchedForm`, or None where its fast part's eigenvectors are
     conditioned worse than ``cond_limit`` or the two parts do not separate."""
     n = A.shape[0]
-    T, Q, p = _slow_first(A)
+    try:
+        T, Q, p = _slow_first(A)
+    except np.linalg.LinAlgError:  # LAPACK's iteration failed: the exponential instead
+        return None
     X = np.zeros((p, n - p))
     if 0 < p < n:  # T0 X - X T22 = -T12: the slow part decoupled
         X, scale, info = lapack.dtrsyl(T[:p, :p], T[p:, p:], -T[:p, p:], isgn=-1)

@@ -250,7 +250,7 @@ def case_nonlinear(duration_s, repeat):
     from mixervib.vehicles import load_vehicle
     from mixervib.vehicles.catalogue import shipped_text
     from mixervib.vehicles.nonlinear import simulate_nonlinear
-    from mixervib.vehicles.reference import damper_law, nonlinear_rhs, reference_model
+    from mixervib.vehicles.reference import dampers_of, nonlinear_rhs, reference_model
 
     car = load_vehicle("mixer-6x4")
     t = time_grid(duration_s, 1e-3)
@@ -263,9 +263,7 @@ def case_nonlinear(duration_s, repeat):
     ours = timed(lambda: simulate_nonlinear(car, t, road, ["seat_disp"], speed_m_s=v,
                                             elements=elements).y, max(1, repeat // 3))
     text = shipped_text("mixer-6x4")
-    links = reference_model(text, "full", links=True)
-    dampers = [(d, tab["c_n_s_m"], damper_law(tab)) for d, tab in links.values()
-               if "up_c_n_s_m" in tab]
+    dampers = dampers_of(text)
     u = assemble_inputs(car.state_space(), t, road, v)
     rhs, _ = nonlinear_rhs(car, t, u, reference_model(text, "full", stops=True), dampers)
     n, seat = len(car.dofs), car.dofs.index("seat")
@@ -296,7 +294,7 @@ def case_nonlinear_every(duration_s, repeat):
     from mixervib.vehicles.catalogue import shipped_text
     from mixervib.vehicles.hybrid_reference import hybrid_solution, leaves_of, seat_iff
     from mixervib.vehicles.nonlinear import simulate_nonlinear
-    from mixervib.vehicles.reference import damper_law, reference_model
+    from mixervib.vehicles.reference import dampers_of, reference_model
 
     car, text, v, gain = load_vehicle("mixer-6x4"), shipped_text("mixer-6x4"), 60 / 3.6, 300.0
 
@@ -312,9 +310,7 @@ def case_nonlinear_every(duration_s, repeat):
     road, run = ours_on(t)
     ours = timed(run, max(1, repeat // 3))
     long = timed(ours_on(time_grid(60.0, 1e-3))[1], 1)
-    links = reference_model(text, "full", links=True)
-    dampers = [(d, tab["c_n_s_m"], damper_law(tab)) for d, tab in links.values()
-               if "up_c_n_s_m" in tab]
+    dampers = dampers_of(text)
     iff = seat_iff(text, gain, 2.0)
     base = timed(lambda: hybrid_solution(
         car, t, assemble_inputs(car.state_space(), t, road, v), method="LSODA", rtol=1e-9,
@@ -441,37 +437,15 @@ def _fe_baseline(fe, fixed_of):
     SuperLU (``skfem.solve``; eigsh's shift-invert factors with splu) do them: the path
     before the batched element matrices and PARDISO."""
     from scipy.sparse.linalg import eigsh
-    from skfem import (
-        Basis,
-        BilinearForm,
-        ElementTetP0,
-        ElementTetP1,
-        ElementVector,
-        asm,
-        condense,
-        solve,
-    )
-    from skfem.helpers import ddot, dot, sym_grad, trace
+    from skfem import Basis, ElementTetP0, ElementTetP1, ElementVector, condense, solve
 
     from mixervib.fem.elasticity import Assembled, gravity_load
+    from mixervib.fem.element_matrices import scikit_fem_assembly
 
     basis = Basis(fe.mesh, ElementVector(ElementTetP1()))
     b0 = basis.with_element(ElementTetP0())
     E, nu, rho = (b0.interpolate(fe.element_field(k)) for k in ("E", "nu", "rho"))
-
-    @BilinearForm
-    def stiffness(u, v, w):
-        lam = w.E * w.nu / ((1 + w.nu) * (1 - 2 * w.nu))
-        mu = w.E / (2 * (1 + w.nu))
-        return 2 * mu * ddot(sym_grad(u), sym_grad(v)) + lam * trace(sym_grad(u)) * trace(
-            sym_grad(v))
-
-    @BilinearForm
-    def mass(u, v, w):
-        return w.rho * dot(u, v)
-
-    a = Assembled(fe, basis, asm(stiffness, basis, E=E, nu=nu).tocsr(),
-                  asm(mass, basis, rho=rho).tocsr(), 1)
+    a = Assembled(fe, basis, *scikit_fem_assembly(basis, E, nu, rho), 1)
     fixed = fixed_of(a)
     solve(*condense(a.K, gravity_load(a), D=fixed))
     free = np.setdiff1d(np.arange(a.K.shape[0]), fixed)

@@ -267,19 +267,13 @@ def test_element_matrices_are_scikit_fems_assembly(order):
     the same bilinear forms (2 mu eps:eps + lambda tr tr; rho u.v) on a mesh of random
     materials, P1 and P2 (whose quadrature has a negative weight): 1e-13 of the largest
     entry (measured 5e-16)."""
-    from skfem import (
-        Basis,
-        BilinearForm,
-        ElementTetP0,
-        ElementTetP1,
-        ElementTetP2,
-        ElementVector,
-        MeshTet,
-        asm,
-    )
-    from skfem.helpers import ddot, dot, sym_grad, trace
+    from skfem import Basis, ElementTetP0, ElementTetP1, ElementTetP2, ElementVector, MeshTet
 
-    from mixervib.fem.element_matrices import assemble_global, element_matrices
+    from mixervib.fem.element_matrices import (
+        assemble_global,
+        element_matrices,
+        scikit_fem_assembly,
+    )
 
     mesh = MeshTet().refined(2)
     basis = Basis(mesh, ElementVector({1: ElementTetP1(), 2: ElementTetP2()}[order]))
@@ -287,23 +281,10 @@ def test_element_matrices_are_scikit_fems_assembly(order):
     rng = np.random.default_rng(5)
     E, nu, rho = (b0.interpolate(rng.uniform(lo, hi, mesh.nelements))
                   for lo, hi in ((1e9, 2e11), (0.0, 0.45), (1e3, 8e3)))
-
-    @BilinearForm
-    def stiffness(u, v, w):
-        lam = w.E * w.nu / ((1 + w.nu) * (1 - 2 * w.nu))
-        mu = w.E / (2 * (1 + w.nu))
-        return 2 * mu * ddot(sym_grad(u), sym_grad(v)) + lam * trace(sym_grad(u)) * trace(
-            sym_grad(v))
-
-    @BilinearForm
-    def mass(u, v, w):
-        return w.rho * dot(u, v)
-
-    K, M = assemble_global(basis, *element_matrices(basis, *(np.asarray(f) for f in
+    ours = assemble_global(basis, *element_matrices(basis, *(np.asarray(f) for f in
                                                              (E, nu, rho))))
-    for ours, ref in ((K, asm(stiffness, basis, E=E, nu=nu)), (M, asm(mass, basis, rho=rho))):
-        ref = ref.tocsr()
-        assert abs(ours - ref).max() <= 1e-13 * abs(ref).max()
+    for got, ref in zip(ours, scikit_fem_assembly(basis, E, nu, rho), strict=True):
+        assert abs(got - ref).max() <= 1e-13 * abs(ref).max()
 
 
 def test_pardiso_and_superlu_give_the_same_answers():

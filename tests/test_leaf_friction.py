@@ -19,7 +19,7 @@ from mixervib.vehicles.leaf import (
     iwan_loop_area,
 )
 from mixervib.vehicles.nonlinear import simulate_nonlinear, tyre_load_name
-from mixervib.vehicles.reference import damper_law, reference_model
+from mixervib.vehicles.reference import dampers_of, reference_model
 
 F_F, BETA = 4000.0, 0.005  # the shipped drive packs' friction
 
@@ -72,9 +72,7 @@ def test_friction_against_hybrid_radau(elements):
     leaves = leaves_of(text)
     assert len(leaves) == 2
     stops = reference_model(text, "full", stops=True) if "stops" in elements else ()
-    links = reference_model(text, "full", links=True)
-    dampers = [(d, tab["c_n_s_m"], damper_law(tab)) for d, tab in links.values()
-               if "up_c_n_s_m" in tab] if "dampers" in elements else ()
+    dampers = dampers_of(text) if "dampers" in elements else ()
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
     nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6, elements=elements)
     y = hybrid_solution(car, t, u, stops=stops, dampers=dampers, leaves=leaves)
@@ -107,9 +105,7 @@ def test_every_element_against_the_hybrid_solution():
     t = time_grid(1.5, 1e-3)
     road = {"road": signals.bump(0.16, 0.5, 30 / 3.6)}
     u = assemble_inputs(car.state_space(), t, road, 30 / 3.6)
-    links = reference_model(text, "full", links=True)
-    dampers = [(d, tab["c_n_s_m"], damper_law(tab)) for d, tab in links.values()
-               if "up_c_n_s_m" in tab]
+    dampers = dampers_of(text)
     iff = seat_iff(text, 100.0, 2.0)
     nl = simulate_nonlinear(car, t, road, ["seat_disp", "actuator_force"], speed_m_s=30 / 3.6,
                             controller=IFFController(100.0, leak_rad_s=2.0),

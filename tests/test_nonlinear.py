@@ -17,7 +17,7 @@ from mixervib.linear import signals
 from mixervib.linear.time import assemble_inputs, time_grid
 from mixervib.vehicles import load_vehicle
 from mixervib.vehicles.nonlinear import parse_elements, simulate_nonlinear, tyre_load_name
-from mixervib.vehicles.reference import damper_law, nonlinear_rhs
+from mixervib.vehicles.reference import dampers_of, nonlinear_rhs
 
 
 def _bump(h):
@@ -148,9 +148,7 @@ def test_asymmetric_dampers_with_stops_and_lift_off_against_radau():
     road = {"road": signals.bump(0.16, 0.5, 30 / 3.6)}
     u = assemble_inputs(car.state_space(), t, road, 30 / 3.6)
     stops = reference_model(text, "full", stops=True)
-    links = reference_model(text, "full", links=True)
-    dampers = [(d, tab["c_n_s_m"], damper_law(tab)) for d, tab in links.values()
-               if "up_c_n_s_m" in tab]
+    dampers = dampers_of(text)
     assert len(dampers) == 3
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
     nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6,

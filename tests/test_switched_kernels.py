@@ -25,17 +25,22 @@ def _run():
                                         "saturation"))
 
 
+def _same_run(a, b, t_tol: float, y_tol: float):
+    """Two runs of :func:`_run`: the same events (more than 50) to ``t_tol`` s and outputs
+    to ``y_tol`` of each one's range."""
+    assert len(a.events) == len(b.events) > 50
+    times = np.array([e[0] for e in a.events]) - np.array([e[0] for e in b.events])
+    assert np.abs(times).max() < t_tol
+    scale = np.abs(b.y).max(axis=1, keepdims=True)
+    assert np.max(np.abs(a.y - b.y) / scale) < y_tol
+
+
 @pytest.mark.skipif(not kernels.COMPILED, reason="numba not installed")
 def test_compiled_switched_loops_equal_their_twins(monkeypatch):
     compiled = _run()
     monkeypatch.setattr(kernels, "quiet_steps", twins.quiet_steps_numpy)
     monkeypatch.setattr(kernels, "locate", events.locate_numpy)
-    twin = _run()
-    assert len(compiled.events) == len(twin.events) > 50
-    times = np.array([e[0] for e in compiled.events]) - np.array([e[0] for e in twin.events])
-    assert np.abs(times).max() < 1e-12
-    scale = np.abs(twin.y).max(axis=1, keepdims=True)
-    assert np.max(np.abs(compiled.y - twin.y) / scale) < 1e-10
+    _same_run(compiled, _run(), 1e-12, 1e-10)
 
 
 def _drifting_system():
@@ -112,12 +117,7 @@ def test_a_mode_without_a_modal_form_is_searched_by_the_exponential(monkeypatch)
 
     modal = _run()
     monkeypatch.setattr(switched_modes, "switched_form", lambda A, Bw: None)
-    dense = _run()
-    assert len(modal.events) == len(dense.events) > 50
-    times = np.array([e[0] for e in modal.events]) - np.array([e[0] for e in dense.events])
-    assert np.abs(times).max() < 1e-10
-    scale = np.abs(dense.y).max(axis=1, keepdims=True)
-    assert np.max(np.abs(modal.y - dense.y) / scale) < 1e-8
+    _same_run(modal, _run(), 1e-10, 1e-8)
 
 
 def test_a_schur_form_that_fails_leaves_the_mode_to_the_exponential(monkeypatch):

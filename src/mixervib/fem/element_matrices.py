@@ -70,3 +70,25 @@ def assemble_global(basis, *element_sets: np.ndarray) -> list:
         cols = np.broadcast_to(dofs[:, None, :], e.shape).ravel()
         out.append(coo_matrix((e.ravel(), (rows, cols)), shape=(basis.N, basis.N)).tocsr())
     return out
+
+
+def scikit_fem_assembly(basis, E, nu, rho) -> tuple:
+    """(K, M) by scikit-fem's own ``asm`` of the same two bilinear forms, one evaluation per
+    pair of local functions: the reference the batched matrices are checked against (the
+    tests) and timed against (``make bench``). ``E``, ``nu``, ``rho`` as the basis
+    interpolates them."""
+    from skfem import BilinearForm, asm
+    from skfem.helpers import ddot, dot, sym_grad, trace
+
+    @BilinearForm
+    def stiffness(u, v, w):
+        lam = w.E * w.nu / ((1 + w.nu) * (1 - 2 * w.nu))
+        mu = w.E / (2 * (1 + w.nu))
+        eu, ev = sym_grad(u), sym_grad(v)
+        return 2 * mu * ddot(eu, ev) + lam * trace(eu) * trace(ev)
+
+    @BilinearForm
+    def mass(u, v, w):
+        return w.rho * dot(u, v)
+
+    return asm(stiffness, basis, E=E, nu=nu).tocsr(), asm(mass, basis, rho=rho).tocsr()

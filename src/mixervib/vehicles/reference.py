@@ -172,6 +172,15 @@ def damper_law(table):
     return force
 
 
+def dampers_of(text: str) -> list[tuple]:
+    """(d, linear c N s/m, law) of each asymmetric damper in the file's text, as
+    :func:`nonlinear_rhs` takes them: its deflection vector, the linear model's rate and
+    its force law written out from its table (:func:`damper_law`)."""
+    links = reference_model(text, "full", links=True)
+    return [(d, tab["c_n_s_m"], damper_law(tab)) for d, tab in links.values()
+            if "up_c_n_s_m" in tab]
+
+
 def nonlinear_rhs(car, t, u, stops=(), dampers=(), leaves=()):
     """The equations of motion of ``car`` with its tyres able to lift off, ``stops``
     (from :func:`reference_model` with ``stops=True``) and ``dampers`` ((d, linear c,

@@ -1,9 +1,14 @@
+import os
+import tempfile
 import warnings
 
 import pytest
 
 from mixervib import HalfCar, load_params
 from mixervib.errors import ImplausibleParameterWarning
+
+# the loops generated per shape go to a folder of this run, not the user's cache
+os.environ.setdefault("MIXERVIB_CACHE_DIR", tempfile.mkdtemp(prefix="mixervib-test-cache-"))
 
 
 @pytest.fixture(scope="session")

@@ -15,6 +15,7 @@ takes its dense path, so the answer is never wrong.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -102,20 +103,15 @@ def hold_coefficients(lam: np.ndarray, h: float):
 BLOCK_STEPS = 4096  # steps per block: the block's arrays stay in the processor's cache
 
 
-def _blocked_recursion(phi, a0, a1, cv, eta0, u):
-    """Outputs Re(cv eta_k) of eta_k+1 = phi eta_k + a0 u_k (+ a1 u_k+1) for u (m, N),
-    block by block: BLAS forms each block's forcing and outputs, the compiled loop runs
-    the recursion. Returns the outputs (p, N) and the modal state at the last sample."""
+def _blocked_run(pr, pi, g0, g1, out, eta, u, y, *, foh: bool) -> None:
+    """y = out [Re eta_k; Im eta_k] for eta_k+1 = phi eta_k + f_k, f_k = u_k g0 (+ u_k+1 g1
+    for FOH), block by block: BLAS forms each block's forcing and outputs, the compiled
+    loop runs the recursion. ``eta`` (real parts, imaginary parts) is the state at the
+    first sample in and at the last sample out: the generated loops' arguments."""
 
-    n = phi.size
+    n = pr.size
     N = u.shape[1]
-    # complex gains as real blocks: forcing [Re f, Im f] = u_k^T [Re a0; Im a0]^T
-    g0 = np.ascontiguousarray(np.vstack([a0.real, a0.imag]).T)
-    g1 = None if a1 is None else np.ascontiguousarray(np.vstack([a1.real, a1.imag]).T)
-    out = np.hstack([cv.real, -cv.imag])  # Re(cv eta) = [Re cv, -Im cv] [Re eta; Im eta]
-    pr, pi = np.ascontiguousarray(phi.real), np.ascontiguousarray(phi.imag)
-    er, ei = eta0.real.copy(), eta0.imag.copy()
-    y = np.empty((cv.shape[0], N))
+    er, ei = eta[:n].copy(), eta[n:].copy()
     block = min(BLOCK_STEPS, N)
     F = np.empty((block, 2 * n))
     E = np.empty((block, 2 * n))
@@ -125,15 +121,37 @@ def _blocked_recursion(phi, a0, a1, cv, eta0, u):
         last = k1 == N  # the last sample's forcing is never used
         lf = L - 1 if last else L
         np.matmul(u[:, k0:k0 + lf].T, g0, out=F[:lf])
-        if g1 is not None:
+        if foh:
             F[:lf] += u[:, k0 + 1:k0 + lf + 1].T @ g1
         if last:
             F[lf:L] = 0.0
         kernels.modal_recursion(pr, pi, F[:L], E[:L], er, ei)
         np.matmul(out, E[:L].T, out=y[:, k0:k1])
     # the recursion has stepped once past the last sample: its state is E's last row
-    eta_end = E[L - 1, :n] + 1j * E[L - 1, n:]
-    return y, eta_end
+    eta[:] = E[L - 1]
+
+
+def _blocked_recursion(phi, a0, a1, cv, eta0, u):
+    """Outputs Re(cv eta_k) of eta_k+1 = phi eta_k + a0 u_k (+ a1 u_k+1) for u (m, N), by
+    the loop generated for this shape where :mod:`~mixervib.linear.kernels` gives one, else
+    by :func:`_blocked_run`. Returns the outputs (p, N) and the modal state at the last
+    sample."""
+
+    n = phi.size
+    N = u.shape[1]
+    foh = a1 is not None
+    # complex gains as real blocks: forcing [Re f, Im f] = u_k^T [Re a0; Im a0]^T
+    g0 = np.ascontiguousarray(np.vstack([a0.real, a0.imag]).T)
+    g1 = np.ascontiguousarray(np.vstack([a1.real, a1.imag]).T) if foh else g0
+    out = np.ascontiguousarray(np.hstack([cv.real, -cv.imag]))  # Re(cv eta)
+    pr, pi = np.ascontiguousarray(phi.real), np.ascontiguousarray(phi.imag)
+    y = np.empty((cv.shape[0], N))
+    eta = np.concatenate([eta0.real, eta0.imag])
+    blocked = partial(_blocked_run, foh=foh)
+    run = kernels.generated_recursion(n, u.shape[0], cv.shape[0], foh, N, blocked=blocked)
+    if N > 0:
+        (run or blocked)(pr, pi, g0, g1, out, eta, np.ascontiguousarray(u), y)
+    return y, eta[:n] + 1j * eta[n:]
 
 
 def simulate_modal(mf: ModalForm, B: np.ndarray, C: np.ndarray, u: np.ndarray, dt: float,

@@ -13,12 +13,17 @@ else the twins.
 - :func:`symmetric_eigvals`: eigenvalues of many small symmetric matrices (Jacobi);
 - :func:`quiet_steps`: the switched integrator's steps between events;
 - :func:`locate`: the first event inside a step of the switched integrator.
+
+And one kernel generated per shape (:mod:`~mixervib.linear.kernels.generated`): the time
+response's recursion with every modal state a scalar, returned by
+:func:`generated_recursion` when its policy allows (else None: the blocked engine).
 """
 
 from __future__ import annotations
 
 from mixervib.linear.kernels import events, givens, jacobi, recursion, residue, switched
 from mixervib.linear.kernels._numba import njit
+from mixervib.linear.kernels.generated import kernel_for as generated_recursion
 from mixervib.linear.kernels.givens import FRF_LANES, givens_pattern
 from mixervib.linear.kernels.residue import SPECTRA_BLOCK
 
@@ -58,5 +63,5 @@ def available() -> bool:
 
 
 __all__ = ["COMPILED", "FRF_LANES", "SPECTRA_BLOCK", "TWINS", "available", "chosen",
-           "givens_pattern", "locate", "modal_recursion", "quiet_steps", "residue_spectra",
-           "second_order_frf", "symmetric_eigvals", "window_peak"]
+           "generated_recursion", "givens_pattern", "locate", "modal_recursion", "quiet_steps",
+           "residue_spectra", "second_order_frf", "symmetric_eigvals", "window_peak"]

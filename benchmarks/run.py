@@ -110,6 +110,17 @@ def _label(car) -> str:
     return "half-car" if not hasattr(car, "spec") else car.name
 
 
+def _loop_form() -> str:
+    """The form of the time response's loop the last run used (its shape named)."""
+    from mixervib.linear.kernels import generated
+
+    forms = generated.forms()
+    if not forms:
+        return "blocked engine (no generated loop)"
+    (n, m, p, foh), name = list(forms.items())[-1]
+    return f"{name} ({n} modes, {m} inputs, {p} outputs, {'FOH' if foh else 'ZOH'})"
+
+
 def case_time_passive(car, steps, repeat, roofs):
     from scipy import signal
 
@@ -132,6 +143,7 @@ def case_time_passive(car, steps, repeat, roofs):
     return row(f"time response, passive {_label(car)}, {steps:,} steps, {len(ins)} inputs "
                "(ZOH)", ours, "scipy.signal.lsim (interp=False)", base,
                rel_error(ours[3], base[3]), steps_per_s=steps / ours[0], hardware=hw,
+               loop=_loop_form(),
                hardware_fraction=steps / ours[0] / hw["limit_steps_per_s"])
 
 
@@ -157,6 +169,7 @@ def case_time_iff(car, steps, repeat, roofs):
     return row(f"time response, IFF closed loop of the {_label(car)} ({cl.A.shape[0]} states)"
                f", {steps:,} steps (FOH)", ours, "control.forced_response", base,
                rel_error(ours[3], base[3]), steps_per_s=steps / ours[0], hardware=hw,
+               loop=_loop_form(),
                hardware_fraction=steps / ours[0] / hw["limit_steps_per_s"])
 
 
@@ -568,7 +581,7 @@ def case_study_dask(tmp_dir, study, what):
         t_warm = time.perf_counter() - t0
         t0 = time.perf_counter()
         sweep(study, out / "dask.parquet", scheduler=cluster.scheduler_address,
-              progress=False)
+              progress=False, workers_write=True)  # the same file system, as --workers
         t_dask = time.perf_counter() - t0
     same = read_results(out / "dask.parquet") == read_results(out / "local.parquet")
     shutil.rmtree(out, ignore_errors=True)
@@ -615,6 +628,9 @@ def main(argv=None) -> int:
     import warnings
     from dataclasses import replace
 
+    # the time rows measure the loop generated for their shape: compiled (and tuned) in the
+    # warm-up run, not in the background while the timed runs go on
+    os.environ.setdefault("MIXERVIB_GENERATED", "sync")
     import mixervib as mv
     from mixervib.errors import ImplausibleParameterWarning
     from mixervib.files import write_text
@@ -646,6 +662,10 @@ def main(argv=None) -> int:
         ("study on Dask", lambda: case_study_dask(
             Path(args.out).parent / "bench-study",
             replace(parse_study(STUDY_BENCH), chunk_size=50), "study (modes, peak)")),
+        ("large study on Dask", lambda: case_study_dask(
+            Path(args.out).parent / "bench-study",
+            replace(parse_study(STUDY_BENCH.replace("n = 50", "n = 5000")), chunk_size=2500),
+            "study (modes, peak)")),
         ("seat study on Dask", lambda: case_study_dask(
             Path(args.out).parent / "bench-study", read_study(examples / "study-seat.toml"),
             "examples/study-seat.toml (ride metrics too)")),
@@ -682,6 +702,8 @@ def main(argv=None) -> int:
             print(f"    peak memory allocated by the run {r['peak_memory_mb']:.0f} MB "
                   f"(tracemalloc); whole process {r['process_peak_rss_mb']:.0f} MB "
                   "(interpreter, numpy, scipy, numba included)")
+        if "loop" in r:
+            print(f"    loop: {r['loop']}")
         if "hardware" in r:
             hw = r["hardware"]
             print(f"    {r['steps_per_s'] / 1e6:.2f} million steps/s, "

@@ -300,6 +300,27 @@ def test_dask_local_cluster_survives_a_killed_worker(tmp_path):
     _tables_equal(out, ref)
 
 
+def test_dask_workers_warm_up_once_and_write_their_own_parts(tmp_path):
+    pytest.importorskip("distributed")
+    from dask.distributed import Client, LocalCluster
+
+    study = read_study(_study(tmp_path, chunk=3, n=4))
+    ref = tmp_path / "ref.parquet"
+    sweep(study, ref, progress=False)
+    out = tmp_path / "dask.parquet"
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        sweep(study, out, scheduler=cluster.scheduler_address, progress=False,
+              workers_write=True)
+        warm = client.run(lambda dask_worker: dask_worker.mixervib_warm_up_s)
+    assert len(warm) == 2 and all(s > 0 for s in warm.values())  # the plugin, per worker
+    _tables_equal(out, ref)
+    entries = [json.loads(line) for line in (tmp_path / "dask.parquet.log").read_text()
+               .splitlines()]
+    assert len(entries) == study.n_chunks
+    assert all(e["written_s"] > 0 and e["pid"] != os.getpid() for e in entries)
+
+
 def test_unreachable_scheduler_is_one_clear_error_and_writes_nothing(tmp_path, monkeypatch):
     from mixervib.study import runner
 

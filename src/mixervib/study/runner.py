@@ -63,16 +63,25 @@ def chunk_cases(study: Study, chunk: int) -> range:
     return range(chunk * study.chunk_size, min(study.n_cases, (chunk + 1) * study.chunk_size))
 
 
-def evaluate_chunk(study_dict: dict, chunk: int) -> tuple[int, dict, dict]:
-    """One unit of work (what a Dask worker runs): ``(chunk, columns, log entry)``."""
+def evaluate_chunk(study_dict: dict, chunk: int,
+                   parts: str | None = None) -> tuple[int, dict | None, dict]:
+    """One unit of work (what a Dask worker runs): ``(chunk, columns, log entry)``.
+
+    ``parts``: write the chunk's Parquet part into this folder here (a worker on the same
+    file system as the client) and return None for the columns, so that the results do not
+    travel through the scheduler."""
 
     study = Study.from_dict(study_dict)
     t0 = time.perf_counter()
     cols = evaluate_cases(study, chunk_cases(study, chunk))
     cols["chunk"] = [chunk] * len(cols["case"])
-    log = {"chunk": chunk, "cases": len(cols["case"]), "seconds": time.perf_counter() - t0,
+    seconds = time.perf_counter() - t0
+    if parts is not None:
+        _write_part(Path(parts), study, chunk, cols)
+    log = {"chunk": chunk, "cases": len(cols["case"]), "seconds": seconds,
+           "written_s": time.perf_counter() - t0 - seconds,
            "host": socket.gethostname(), "pid": os.getpid()}
-    return chunk, cols, log
+    return chunk, None if parts is not None else cols, log
 
 
 class Progress:
@@ -132,7 +141,8 @@ def saved_chunks(out: str | Path) -> int:
 
 def sweep(study: Study, out: str | Path, scheduler: str = "local", workers: int | None = None,
           resume: bool = False, progress: bool = True,
-          on_chunk: Callable[[int], None] | None = None) -> dict:
+          on_chunk: Callable[[int], None] | None = None,
+          workers_write: bool | None = None) -> dict:
     """Evaluate every case of ``study`` into the Parquet file ``out``.
 
     Parameters
@@ -146,6 +156,11 @@ def sweep(study: Study, out: str | Path, scheduler: str = "local", workers: int 
         Continue a run into the same ``out``: evaluate only the chunks not yet written.
     on_chunk : callable, optional
         Called with each chunk index once it is written (tests, progress hooks).
+    workers_write : bool, optional
+        The Dask workers write their chunks' parts themselves, so that the results do not
+        travel through the scheduler and the client: right where they see the same file
+        system as this process. Default: yes on a LocalCluster (``workers``), no on a
+        scheduler given by address (its workers may be on other machines).
 
     Returns
     -------
@@ -171,8 +186,10 @@ def sweep(study: Study, out: str | Path, scheduler: str = "local", workers: int 
         # connect before anything is written: an unreachable scheduler leaves no files
         client = (None if scheduler == "local" and workers is None
                   else stack.enter_context(_dask_client(scheduler, workers)))
+        where = scheduler if workers is None else f"LocalCluster({workers})"
+        write_here = not (workers is not None if workers_write is None else workers_write)
         todo, seconds = _evaluate(study, out, parts, client, resume, progress, on_chunk,
-                                  scheduler if workers is None else f"LocalCluster({workers})")
+                                  where, write_here)
     _join(parts, out, study)
     return _summary(out, study, len(todo), seconds)
 
@@ -204,9 +221,10 @@ def _check_parts(parts: Path, study: Study, resume: bool) -> None:
 
 
 def _evaluate(study: Study, out: Path, parts: Path, client, resume: bool, progress: bool,
-              on_chunk, where: str) -> tuple[list[int], float]:
-    """Evaluate the chunks not yet on disk, each written as a part when it is done; returns
-    the chunks evaluated and the seconds it took."""
+              on_chunk, where: str, write_here: bool = True) -> tuple[list[int], float]:
+    """Evaluate the chunks not yet on disk, each written as a part when it is done (here,
+    or by the Dask workers unless ``write_here``); returns the chunks evaluated and the
+    seconds it took."""
     parts.mkdir(parents=True, exist_ok=True)
     write_text(parts / "manifest.json", json.dumps(
         {"digest": study.digest(), "chunks": study.n_chunks, "cases": study.n_cases}))
@@ -217,11 +235,12 @@ def _evaluate(study: Study, out: Path, parts: Path, client, resume: bool, progre
     t0 = time.perf_counter()
     with open(out.with_name(out.name + ".log"), "a", encoding="utf-8") as log:
         def finished(chunk, cols, entry):
-            _write_part(parts, study, chunk, cols)
+            if cols is not None:  # else the worker wrote it
+                _write_part(parts, study, chunk, cols)
             entry["scheduler"] = where
             log.write(json.dumps(entry) + "\n")
             log.flush()
-            bar.update(len(cols["case"]))
+            bar.update(entry["cases"])
             if on_chunk is not None:
                 on_chunk(chunk)
 
@@ -230,7 +249,7 @@ def _evaluate(study: Study, out: Path, parts: Path, client, resume: bool, progre
             for c in todo:
                 finished(*evaluate_chunk(sd, c))
         else:
-            _run_dask(client, study, todo, finished)
+            _run_dask(client, study, todo, finished, None if write_here else parts.resolve())
     return todo, time.perf_counter() - t0
 
 
@@ -263,11 +282,18 @@ def _dask_client(scheduler: str, workers: int | None):
         yield client
 
 
-def _run_dask(client, study: Study, todo: list[int], finished):
+def _run_dask(client, study: Study, todo: list[int], finished, parts: Path | None):
+    """Every chunk of ``todo`` on the cluster, each worker warmed up first by
+    :class:`~mixervib.study.dask_plugin.StudyWarmUp`; ``parts``: the workers write the
+    parts there (else the columns come back to be written here)."""
     from dask.distributed import as_completed
 
+    from mixervib.study.dask_plugin import StudyWarmUp
+
     sd = study.to_dict()
-    futures = [client.submit(evaluate_chunk, sd, c, key=f"mixervib-chunk-{c}-"
+    client.register_plugin(StudyWarmUp(sd), name=f"{StudyWarmUp.name}-{study.digest()}")
+    where = None if parts is None else str(parts)
+    futures = [client.submit(evaluate_chunk, sd, c, where, key=f"mixervib-chunk-{c}-"
                              f"{study.digest()}", pure=False) for c in todo]
     for fut in as_completed(futures):
         finished(*fut.result())

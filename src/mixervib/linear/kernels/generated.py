@@ -336,6 +336,13 @@ def kernel_for(n: int, m: int, p: int, foh: bool, steps: int, *, blocked=None,
     return None
 
 
+def forms() -> dict[tuple, str]:
+    """The form in use for each shape this process has met: {(n, m, p, foh): name}, name
+    one of :data:`VARIANTS` or "blocked"."""
+    with _lock:
+        return {key: "blocked" if f is None else f.__name__ for key, f in _loaded.items()}
+
+
 def wait() -> None:
     """Wait for the background compilations started so far (tests, benchmarks)."""
     for thread in list(_compiling.values()):

@@ -291,13 +291,18 @@ def _run_dask(client, study: Study, todo: list[int], finished, parts: Path | Non
     from mixervib.study.dask_plugin import StudyWarmUp
 
     sd = study.to_dict()
-    client.register_plugin(StudyWarmUp(sd), name=f"{StudyWarmUp.name}-{study.digest()}")
+    plugin = f"{StudyWarmUp.name}-{study.digest()}"
+    client.register_plugin(StudyWarmUp(sd), name=plugin)
     where = None if parts is None else str(parts)
-    futures = [client.submit(evaluate_chunk, sd, c, where, key=f"mixervib-chunk-{c}-"
-                             f"{study.digest()}", pure=False) for c in todo]
-    for fut in as_completed(futures):
-        finished(*fut.result())
-        fut.release()
+    try:
+        futures = [client.submit(evaluate_chunk, sd, c, where, key=f"mixervib-chunk-{c}-"
+                                 f"{study.digest()}", pure=False) for c in todo]
+        for fut in as_completed(futures):
+            finished(*fut.result())
+            fut.release()
+    finally:  # a long-lived cluster does not keep warming new workers for a finished study
+        with contextlib.suppress(Exception):
+            client.unregister_worker_plugin(plugin)
 
 
 def _join(parts: Path, out: Path, study: Study):

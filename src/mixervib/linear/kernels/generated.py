@@ -52,9 +52,10 @@ MIN_STEPS = 100_000
 """Records shorter than this take the blocked engine under ``auto`` (the generated loop
 saves under 5 ms on them; a compilation costs about a second)."""
 
-MAX_TERMS = 4000
+MAX_TERMS = 1500
 """Shapes whose loop would have more multiply-adds a step than this take the blocked
-engine: the compilation time grows with the unrolled source."""
+engine: the compilation time grows with the unrolled source (about 5 s at 500, the 3-D
+mixer's passive row; a 30-mode model with 12 inputs and 10 outputs is 1,440)."""
 
 POLICIES = ("auto", "sync", "off")
 
@@ -268,7 +269,7 @@ def _quickest(key: tuple, candidates: dict) -> str:
 def _compile(key: tuple, blocked):
     """The form of the loop to use for this shape, compiled (from numba's cache when it has
     it), or None where ``blocked`` (the engine's own run) was measured quicker. The first
-    time on a machine both generated forms are compiled and timed against ``blocked``; the
+    time on a machine every generated form is compiled and timed against ``blocked``; the
     winner is written to the shape's ``.ready`` file."""
     import numba
 

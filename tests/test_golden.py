@@ -129,6 +129,16 @@ def tmp():
         yield d
 
 
+@pytest.fixture(autouse=True)
+def blocked_engine(monkeypatch):
+    """The golden numbers are the blocked engine's. The loop generated for a shape
+    (mixervib.linear.kernels.generated) is used once that shape is compiled on the machine,
+    which depends on what ran before; it agrees with the blocked engine to 1e-12, not bit
+    for bit, and verify's agreement figures (differences of nearly equal numbers, ~1e-10)
+    then move by a few per cent of themselves. That loop has its own tests."""
+    monkeypatch.setenv("MIXERVIB_GENERATED", "off")
+
+
 @pytest.mark.parametrize("argv", commands(), ids=" ".join)
 def test_readme_command_gives_its_golden_numbers(argv, golden, tmp):
     key = " ".join(argv)
@@ -155,4 +165,5 @@ if __name__ == "__main__":
         import os
 
         os.environ.setdefault("MPLBACKEND", "Agg")
+        os.environ["MIXERVIB_GENERATED"] = "off"  # the blocked engine's numbers
         write()

@@ -7,8 +7,12 @@ import pytest
 from mixervib import HalfCar, load_params
 from mixervib.errors import ImplausibleParameterWarning
 
-# the loops generated per shape go to a folder of this run, not the user's cache
+# the loops generated per shape go to a folder of this run, not the user's cache; and the
+# suite runs the blocked engine (the reference) unless a test asks for the generated loop
+# (tests/test_generated_kernels.py), so that no test's digits depend on which shapes an
+# earlier test compiled, and no background compilation competes with the suite
 os.environ.setdefault("MIXERVIB_CACHE_DIR", tempfile.mkdtemp(prefix="mixervib-test-cache-"))
+os.environ.setdefault("MIXERVIB_GENERATED", "off")
 
 
 @pytest.fixture(scope="session")

@@ -109,6 +109,20 @@ def test_auto_compiles_in_the_background_and_the_next_process_loads_it(cache):
     assert (run is None) == (marker.read_text().strip() == "blocked")
 
 
+def test_simulate_under_auto_switches_to_the_generated_loop_once_compiled(
+        cache, monkeypatch, paper):
+    monkeypatch.setenv("MIXERVIB_GENERATED", "auto")
+    monkeypatch.setattr(generated, "MIN_STEPS", 1000)  # a long record, made short here
+    ss = paper.state_space().select(outputs=["seat_acc", "seat_disp"])
+    t = time_grid(2.0, 1e-3)
+    u = {n: np.sin((k + 1) * 3.0 * t) * 1e-3 for k, n in enumerate(ss.inputs)}
+    first = simulate(ss, t, u, hold="zoh").y  # the blocked engine; compiling meanwhile
+    generated.wait()
+    assert generated.forms()  # the shape is now tuned, its form in use
+    second = simulate(ss, t, u, hold="zoh").y
+    assert np.max(np.abs(first - second) / np.abs(first).max(axis=1, keepdims=True)) < 1e-12
+
+
 def test_a_new_interpreter_reuses_the_compiled_loop(cache):
     code = ("import time, numpy as np\n"
             "from mixervib.linear.kernels import generated as g\n"

@@ -174,6 +174,20 @@ def test_mesh_convergence_over_three_refinements(paper_params):
     assert {"orders", "max_stress_grows", "leaf_away_from_corners_pa"} <= set(d)
 
 
+def test_mesh_convergence_in_processes_gives_the_same_digits(paper_params):
+    from mixervib.fem.convergence import convergence
+
+    here = convergence(paper_params, base_size_m=0.3, n_modes=4)
+    done = []
+    there = convergence(paper_params, base_size_m=0.3, n_modes=4, progress=done.append,
+                        workers=2)
+    assert there.to_dict() == here.to_dict()  # the same computation, to the last digit
+    assert sorted(done) == [f"mesh {k}/3 done ({n} nodes)"
+                            for k, n in zip((1, 2, 3), here.nodes, strict=True)]
+    with pytest.raises(ValueError, match="workers = 0"):
+        convergence(paper_params, base_size_m=0.3, workers=0)
+
+
 def test_fem_parameters_from_the_parameter_file(capsys, tmp_path):
     f = tmp_path / "p.toml"
     assert main(["params", "--toml", "-o", str(f)]) == 0

@@ -94,28 +94,59 @@ class Convergence(Result):
                 "max_stress_grows": self.max_stress_grows}
 
 
+def _level(p: HalfCarParams, f: TruckFEParams, k: int, n_modes: int) -> dict:
+    """One mesh of the study (refinement ``k``): its size, counts, modes and stresses."""
+    fe = truck_mesh(p, f, refine=k)
+    a = assemble(fe)
+    st = static(fe, a=a)
+    fm = modal(fe, n=n_modes, a=a)
+    return {"sizes": f.mesh_size_m * REFINE_RATIO**k, "nodes": fe.n_nodes,
+            "elements": fe.n_elements, "modes": [float(w) for w in fm.omega_rad_s],
+            "vm": st.max_von_mises_pa, "comp": st.max_component,
+            "leaf": st.leaf_spring_max_pa,
+            "away": leaf_stress_away_from_corners(fe, st.von_mises_pa, p, f)}
+
+
+LEVELS = 3
+
+
+def _levels_in_processes(p, f, n_modes: int, workers: int, progress) -> list[dict]:
+    """The levels in ``workers`` fresh processes, the finest first (it takes longest: 12 of
+    the 20 s here). Each level is the same computation as in this process (PARDISO on one
+    thread), so the numbers are the same to the last digit (tested)."""
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from multiprocessing import get_context
+
+    results: dict[int, dict] = {}
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        futures = {pool.submit(_level, p, f, k, n_modes): k for k in reversed(range(LEVELS))}
+        for fut in as_completed(futures):
+            k = futures[fut]
+            results[k] = fut.result()
+            if progress:
+                progress(f"mesh {k + 1}/{LEVELS} done ({results[k]['nodes']} nodes)")
+    return [results[k] for k in range(LEVELS)]
+
+
 def convergence(p: HalfCarParams, base_size_m: float | None = None, n_modes: int = 6,
-                progress=None) -> Convergence:
-    """Modes and stresses on meshes of size h, h / sqrt(2), h / 2 (h the default or given)."""
+                progress=None, *, workers: int = 1) -> Convergence:
+    """Modes and stresses on meshes of size h, h / sqrt(2), h / 2 (h the default or given).
+
+    ``workers``: run the meshes in this many processes at once (at most three are used);
+    1 runs them here, one after the other."""
     f = TruckFEParams() if base_size_m is None else replace(TruckFEParams(),
                                                              mesh_size_m=base_size_m)
     truck_boxes(p, f)  # validates the geometry before any meshing
-    out = {k: [] for k in ("sizes", "nodes", "elements", "modes", "vm", "comp", "leaf",
-                           "away")}
-    for k in range(3):
-        if progress:
-            progress(f"mesh {k + 1}/3 (size {f.mesh_size_m * REFINE_RATIO**k:.3g} m)")
-        fe = truck_mesh(p, f, refine=k)
-        a = assemble(fe)
-        st = static(fe, a=a)
-        fm = modal(fe, n=n_modes, a=a)
-        out["sizes"].append(f.mesh_size_m * REFINE_RATIO**k)
-        out["nodes"].append(fe.n_nodes)
-        out["elements"].append(fe.n_elements)
-        out["modes"].append([float(w) for w in fm.omega_rad_s])
-        out["vm"].append(st.max_von_mises_pa)
-        out["comp"].append(st.max_component)
-        out["leaf"].append(st.leaf_spring_max_pa)
-        out["away"].append(leaf_stress_away_from_corners(fe, st.von_mises_pa, p, f))
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers = {workers!r}; accepted: a whole number of processes, >= 1")
+    if workers > 1:
+        levels = _levels_in_processes(p, f, n_modes, min(workers, LEVELS), progress)
+    else:
+        levels = []
+        for k in range(LEVELS):
+            if progress:
+                progress(f"mesh {k + 1}/{LEVELS} (size {f.mesh_size_m * REFINE_RATIO**k:.3g} m)")
+            levels.append(_level(p, f, k, n_modes))
+    out = {key: [lv[key] for lv in levels] for key in levels[0]}
     return Convergence(out["sizes"], out["nodes"], out["elements"], out["modes"], out["vm"],
                        out["comp"], out["leaf"], out["away"])

@@ -24,6 +24,18 @@ SOLVER = "pardiso" if pypardiso is not None and os.environ.get(
 """The solver in use: ``pardiso`` or ``superlu``."""
 
 
+def _pardiso_solver():
+    """A new PARDISO handle for a real symmetric positive definite matrix. pypardiso looks
+    for MKL's library by searching the environment's folders on every handle (0.4 s each
+    here, 3.5 s of a report); the first handle's library is handed to the later ones
+    through the variable pypardiso reads first."""
+    solver = pypardiso.PyPardisoSolver(mtype=2)
+    path = getattr(solver.libmkl, "_name", None)
+    if path and not os.environ.get("PYPARDISO_MKL_RT"):
+        os.environ["PYPARDISO_MKL_RT"] = path
+    return solver
+
+
 class Factor:
     """A factor of the sparse SPD matrix A (N/m or its shifted form); ``solve(b)`` gives
     A^-1 b for a vector or the columns of a matrix."""
@@ -35,7 +47,7 @@ class Factor:
         if solver == "pardiso":
             self._upper = sparse.triu(A, format="csr")
             self._upper.sort_indices()
-            self._pardiso = pypardiso.PyPardisoSolver(mtype=2)  # real symmetric positive definite
+            self._pardiso = _pardiso_solver()
             self._pardiso.libmkl.MKL_Set_Num_Threads(1)  # reproducible to the last digit
             self._pardiso.factorize(self._upper)
         else:

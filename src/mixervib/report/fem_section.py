@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 from mixervib.display import esc, figure, fmt, table
@@ -51,7 +52,9 @@ def fem_section(car, base_size_m: float = 0.14, n_modes: int = 16, say=None):
     cmp = compare(car, a, fm)
     ident = identify(car, a, fm)
     say("    FE: convergence over three meshes")
-    conv = convergence(p, base_size_m=base_size_m, progress=lambda m: say("      " + m))
+    # the three meshes in parallel where there are cores for it (the same numbers)
+    conv = convergence(p, base_size_m=base_size_m, progress=lambda m: say("      " + m),
+                       workers=min(3, os.cpu_count() or 1))
     q = car.static_deflection()
     load = -p.k_F * (q["body_bounce"] + p.L_F * q["body_pitch"] - q["front_axle"])
     k716, t716 = leaf_stiffness_for_stress(load, 716e6)

@@ -53,3 +53,8 @@ def lookup(kind: str, name, names) -> int:
 
 class ImplausibleParameterWarning(UserWarning):
     """A legal parameter set that no real truck is likely to have."""
+
+
+class MeasurementWarning(UserWarning):
+    """A measured record that can be analysed but may mislead (a clipped channel, a record
+    too short for a statistic)."""

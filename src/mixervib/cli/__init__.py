@@ -18,6 +18,7 @@ from mixervib.cli import (
     comfort,
     control,
     fem,
+    measured,
     model,
     paper,
     shock,
@@ -77,6 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
     control.register(add)
     fem.register(sub, add_sub)
     comfort.register(add)
+    measured.register(add)
     shock.register(add)
     shock.register_bench(add)
     study.register(add)

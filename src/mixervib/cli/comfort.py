@@ -77,6 +77,9 @@ def _ride_checks(args):
             if value is not None:
                 raise AnalysisInputError(f"{opt} needs --method time; the spectral route has "
                                          "no road record")
+    if args.record_csv and args.method != "time":
+        raise AnalysisInputError("--record-csv needs --method time; the spectral route has no "
+                                 "record")
     if args.gd_n0 is not None and args.road_csv:
         raise AnalysisInputError("--gd-n0 and --road-csv are two roads; accepted: one")
 
@@ -103,6 +106,7 @@ def cmd_ride(args):
              leg=args.leg, coherence=coherence, nonlinear=elements)
     d = r.to_dict()
     d["plot"] = save_plot(r.plot(), args.plot) if args.plot else None
+    d["record_csv"] = wrote(r.write_record(args.record_csv)) if args.record_csv else None
     emit(args, d, r.summary(), model)
 
 
@@ -200,3 +204,6 @@ def _ride_parser(add):
     number(p, "--drum-blade-fraction", unit="", default=None, lo=0.0, hi=10.0,
            default_text="0", help="blade harmonic as a fraction of the unbalance force")
     plot_option(p, "the weighted spectrum (and the record, time route)")
+    out_file(p, "--record-csv", suffixes=(".csv",),
+             help="also write the time route's seat and floor accelerations (m/s^2, "
+                  "unweighted, settling before t = 0) as a CSV for mixervib comfort")

@@ -372,7 +372,18 @@ def _time(run: _Run, car, system, harmonics, outs, f, weighted_psd, seed, speed_
                       t[keep] - SETTLE_S, a_w, None if profile is not None else run.level,
                       axes=axes, tracks=run.tracks, leg=run.leg,
                       nonlinear=nonlinear_summary(tr, run.nonlinear, car, keep,
-                                                  FS_TIME_HZ, run.exposure_h))
+                                                  FS_TIME_HZ, run.exposure_h),
+                      record=_record(t, tr, outs))
+
+
+def _record(t, tr, outs) -> dict:
+    """The unweighted seat (z, and x, y where the vehicle gives them) and floor (z)
+    accelerations over the whole run, t = 0 where the analysis starts."""
+    rec = {"t_s": t - SETTLE_S, "seat_z": tr["seat_acc"], "floor_z": tr["seat_mount_acc"]}
+    for axis in ("x", "y"):
+        if AXES[axis][0] in outs:
+            rec[f"seat_{axis}"] = tr[AXES[axis][0]]
+    return rec
 
 
 __all__ = ["CONTROLS", "GAIN_UNITS", "METHODS", "RideResult", "ride"]

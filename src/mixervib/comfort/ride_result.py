@@ -18,6 +18,7 @@ import numpy as np
 from mixervib.comfort import metrics
 from mixervib.comfort.spinal import spinal_dose
 from mixervib.display import Result
+from mixervib.errors import AnalysisInputError
 from mixervib.plotting import panels
 from mixervib.vehicles.nonlinear import tyre_load_name
 
@@ -80,6 +81,18 @@ class RideResult(Result):
     tracks: str | None = None
     leg: str = "seat"
     nonlinear: dict | None = None  # the time route's elements, lift-off and stop impacts
+    record: dict | None = None  # the time route's unweighted accelerations, settling included
+
+    def write_record(self, path):
+        """The time route's seat and floor accelerations (m/s^2, unweighted, the settling
+        before t = 0 included) as a CSV that ``mixervib comfort FILE --start 0`` reads back
+        to this result's numbers."""
+        from mixervib.comfort.records import write_csv
+
+        if self.record is None:
+            raise AnalysisInputError("the record needs the time route (method time)")
+        rec = dict(self.record)
+        return write_csv(path, rec.pop("t_s"), rec)
 
     @property
     def road_label(self) -> str:

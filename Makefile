@@ -4,7 +4,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: demo test bench lint clean browser fem-libs
+.PHONY: demo test bench lint clean browser fem-libs cc
 
 $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
@@ -21,11 +21,19 @@ fem-libs:
 	  else echo "gmsh needs: $$missing (install them with your package manager)"; fi; \
 	fi
 
-$(VENV)/.installed-test: pyproject.toml | $(VENV)/bin/python fem-libs
+# `mixervib fmu` builds the FMU's binary with the system's C compiler: Debian's gcc where
+# there is none (the FMU tests skip, saying why, where it cannot be installed)
+cc:
+	@command -v cc >/dev/null 2>&1 || command -v gcc >/dev/null 2>&1 || \
+	  { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1 && \
+	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gcc libc6-dev) \
+	    >/dev/null 2>&1; } || echo "no C compiler could be installed: mixervib fmu will refuse"
+
+$(VENV)/.installed-test: pyproject.toml | $(VENV)/bin/python fem-libs cc
 	$(PY) -m pip install --quiet -e ".[test]"
 	touch $@
 
-$(VENV)/.installed: pyproject.toml | $(VENV)/bin/python fem-libs
+$(VENV)/.installed: pyproject.toml | $(VENV)/bin/python fem-libs cc
 	$(PY) -m pip install --quiet -e ".[all]"
 	touch $@
 

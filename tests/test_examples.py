@@ -113,3 +113,25 @@ def test_the_shock_dose_example():
     assert 0 < m.linear.dose.se_mpa != m.nonlinear.dose.se_mpa > 0
     assert m.nonlinear.sed_mpa == pytest.approx(m.nonlinear.dose.se_mpa * 50 ** (1 / 6))
     assert len(m.figure().axes) == 2
+
+
+def test_the_fmu_co_simulation_example():
+    """examples/fmu_cosim.py (docs/interop.md): the FMU driven step by step from Python;
+    up the kerb at g = 20 its seat peak is mixervib simulate's (ZOH, the same steps)."""
+    import shutil
+
+    pytest.importorskip("fmpy")
+    if not (shutil.which("cc") or shutil.which("gcc")):
+        pytest.skip("no C compiler")
+    import mixervib as mv
+    from mixervib.control.iff import IFFController, closed_loop
+    from mixervib.linear.time import time_grid
+    from mixervib.vehicles import load_vehicle
+
+    m = load("fmu_cosim")
+    t = time_grid(3.0, 1e-3)
+    ss = closed_loop(load_vehicle("mixer-6x4").state_space(), IFFController(20.0))
+    ref = mv.simulate(ss, t, {"road_steer": np.where(t >= 0.5, 0.05, 0.0)},
+                      outputs=["seat_acc"], hold="zoh").y[0]
+    assert m.peak_up == pytest.approx(np.abs(ref[t > 0.5]).max(), rel=1e-6)
+    assert m.peak_down < m.peak_up  # four times the gain: the seat better damped

@@ -18,6 +18,7 @@ from mixervib.cli import (
     comfort,
     control,
     fem,
+    interop,
     measured,
     model,
     paper,
@@ -79,6 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
     fem.register(sub, add_sub)
     comfort.register(add)
     measured.register(add)
+    interop.register(add)
     shock.register(add)
     shock.register_bench(add)
     study.register(add)

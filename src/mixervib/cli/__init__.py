@@ -25,6 +25,7 @@ from mixervib.cli import (
     shock,
     simulate,
     study,
+    updating,
     vehicles,
 )
 from mixervib.cli.common import UsageError, _Parser, json_option, model_options
@@ -81,6 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     comfort.register(add)
     measured.register(add)
     interop.register(add)
+    updating.register(add)
     shock.register(add)
     shock.register_bench(add)
     study.register(add)

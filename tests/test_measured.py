@@ -158,6 +158,7 @@ BAD = {
     "t,z,z\n0,1,1\n0.001,2,2\n": "repeated",
     "t,z,seat_z\n0,1,1\n0.001,2,2\n": "are the same axis of the seat",
     "t\n0\n0.001\n": "no acceleration channel",
+    "t;z\n0;1\n0,001;2\n": "columns separated by ';'",
     "t,z\n" + "".join(f"{k / 100},{math.sin(k)}\n" for k in range(3000)): "too low for Wk",
 }
 
@@ -197,6 +198,13 @@ def test_wav_needs_its_calibration_and_its_channel_names(tmp_path, capsys):
     (tmp_path / "no.wav").write_bytes(b"not a wav file")
     code, _, err = _run(capsys, tmp_path / "no.wav", "--calibration", "1")
     assert code == 2 and "not a readable WAV file" in err
+
+
+def test_a_spreadsheets_byte_order_mark_is_not_part_of_the_first_name(tmp_path):
+    t = np.arange(int(12 * FS)) / FS
+    text = "t,z\n" + "".join(f"{a!r},{math.sin(8 * a)!r}\n" for a in t.tolist())
+    (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbf" + text.encode())
+    assert read_record(tmp_path / "bom.csv").fs_hz == pytest.approx(FS)
 
 
 def test_clipping_and_a_short_record_are_warnings_not_errors(tmp_path, capsys):

@@ -110,7 +110,8 @@ def _split_header(cell: str, what: str) -> tuple[str, float]:
 def _rows(path: Path, n_cols: int) -> np.ndarray:
     """The numbers after the header, or one line naming the first row that is not."""
     try:
-        return np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2, dtype=float)
+        return np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2, dtype=float,
+                          encoding="utf-8-sig")
     except ValueError:
         pass
     with open(path, encoding="utf-8", errors="replace") as fh:
@@ -155,10 +156,13 @@ def _even_rate(t: np.ndarray, name: str) -> float:
 def read_csv(path, *, rate_hz: float | None = None) -> Record:
     """A CSV record (see the module's text)."""
     path = Path(path)
-    with open(path, encoding="utf-8", errors="replace") as fh:
+    with open(path, encoding="utf-8-sig", errors="replace") as fh:  # a spreadsheet's BOM
         header = fh.readline().strip()
     if not header:
         raise AnalysisInputError(f"{path.name} is empty; accepted: a header row, then rows")
+    if ";" in header and "," not in header:
+        raise AnalysisInputError(f"{path.name}: columns separated by ';'; accepted: commas "
+                                 "(and a point as the decimal mark)")
     parsed = [_split_header(c, path.name) for c in header.split(",")]
     names = [n for n, _ in parsed]
     if any(n.replace(".", "", 1).replace("-", "", 1).isdigit() for n in names):

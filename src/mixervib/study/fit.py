@@ -69,14 +69,14 @@ class FitData:
 def read_fit_data(path) -> FitData:
     """The measured data in a CSV (see the module's text); one line for a bad file."""
     p = check_input_file(path, "--data", suffixes=(".csv",))
-    header = p.read_text(encoding="utf-8", errors="replace").splitlines()[:1]
+    header = p.read_text(encoding="utf-8-sig", errors="replace").splitlines()[:1]
     names = [h.strip() for h in header[0].split(",")] if header else []
     if "f_hz" not in names:
         raise AnalysisInputError(f"--data {p.name}: no column f_hz{suggest('f_hz', names)}; "
                                  "accepted: f_hz with mag (phase_deg), re and im, or zeta "
                                  "and mode shapes")
     try:
-        data = np.loadtxt(p, delimiter=",", skiprows=1, ndmin=2)
+        data = np.loadtxt(p, delimiter=",", skiprows=1, ndmin=2, encoding="utf-8-sig")
     except ValueError as exc:
         raise AnalysisInputError(f"--data {p.name}: not a table of numbers ({exc})") from None
     if data.shape[1] != len(names) or data.shape[0] < 1 or not np.all(np.isfinite(data)):

@@ -179,6 +179,7 @@ def test_a_bad_file_is_one_line_and_nothing_is_written(tmp_path, capsys, text):
     (["--calibration", "2"], "--calibration and --channels are for WAV files"),
     (["--start", "100"], "--start 100 s leaves 0 samples"),
     (["--exposure-h", "30"], "--exposure-h"),
+    (["--seat", "driver"], "--seat 'driver' is not a location of s.csv; accepted: seat"),
 ])
 def test_options_that_do_not_fit_the_file(tmp_path, capsys, argv, message):
     _sine_csv(tmp_path / "s.csv", 1.0, 8.0, seconds=20.0)

@@ -30,7 +30,7 @@ from mixervib.comfort.spinal import r_factor, spinal_dose
 from mixervib.comfort.weighting import digital_sos, get_weighting, third_octave_centres
 from mixervib.comfort.weighting import weight_signal as _weight
 from mixervib.display import Result
-from mixervib.errors import AnalysisInputError, MeasurementWarning
+from mixervib.errors import AnalysisInputError, MeasurementWarning, suggest
 from mixervib.plotting import panels
 
 SHORT_S = 10.0
@@ -206,6 +206,11 @@ def measured_comfort(record, *, exposure_h: float = 8.0, start_s: float | None =
     ``floor``: the locations for the exposure, SEAT and the spinal dose."""
     start = record.t0_s if start_s is None else float(start_s)
     keep = _check(record, start, exposure_h)
+    found = record.channel_names()
+    for flag, name, default in (("--seat", seat, "seat"), ("--floor", floor, "floor")):
+        if name != default and name not in found:  # a location asked for by name
+            raise AnalysisInputError(f"{flag} {name!r} is not a location of {record.source}"
+                                     f"{suggest(name, found)}; accepted: {', '.join(found)}")
     n = int(keep.sum())
     fs = record.fs_hz
     span = (n - 1) / fs

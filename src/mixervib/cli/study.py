@@ -27,16 +27,19 @@ def cmd_sweep(args):
         result = sweep(study, args.out, scheduler=args.scheduler, workers=args.workers,
                        resume=args.resume, progress=not args.quiet)
     except KeyboardInterrupt:
-        from mixervib.study.runner import saved_chunks
+        from mixervib.study.runner import planned_chunks, saved_chunks
 
-        print(f"\nmixervib: interrupted: {saved_chunks(args.out)} of {study.n_chunks} chunks "
+        total = planned_chunks(args.out) or study.n_chunks  # an "auto" size: the run's own
+        print(f"\nmixervib: interrupted: {saved_chunks(args.out)} of {total} chunks "
               f"are saved beside {args.out}; the same command with --resume finishes the rest",
               file=sys.stderr)
         return 130
     wrote(result["output"])
     counts = ", ".join(f"{k} {v}" for k, v in result["status_counts"].items())
     emit(args, {**_truck(study), **result},
-         f"{result['cases']} cases in {result['chunks']} chunks ({result['evaluated_chunks']} "
+         f"{result['cases']} cases in {result['chunks']} chunks"
+         + (f" of {result['chunk_size']}" if "chunk_size" in result else "")
+         + f" ({result['evaluated_chunks']} "
          f"evaluated now, {result['seconds']:.1f} s): {counts}")
 
 

@@ -134,6 +134,7 @@ class Study:
     constraints: tuple[Constraint, ...]
     optimise: dict = field(default_factory=dict)
     vehicle: str | None = None  # a shipped vehicle's name or a vehicle file's path
+    chunk_auto: bool = False  # chunk_size = "auto": sized at run time from a case's cost
 
     @property
     def n_design(self) -> int:
@@ -183,12 +184,16 @@ class Study:
     def _digest(self) -> str:  # a frozen study: computed once (every chunk asks)
         d = self.to_dict()
         d.pop("source")
+        if self.chunk_auto:  # the measured size is the run's, not the study's
+            d["chunk_size"] = "auto"
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
     def to_dict(self) -> dict:
         d = asdict(self)
         if d["vehicle"] is None:  # the half-car studies keep their digests
             d.pop("vehicle")
+        if not d["chunk_auto"]:  # and so do the studies of a fixed chunk size
+            d.pop("chunk_auto")
         return d
 
     @classmethod

@@ -163,7 +163,7 @@ def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None
     _check_truck(truck, metrics, varied)
     return Study(source, truck["preset"], truck["params"], load_cases, tuple(grids),
                  tuple(dists), method, n, seed, chunk, tuple(metrics), road, speed, exposure,
-                 tuple(cons), opt, truck["vehicle"])
+                 tuple(cons), opt, truck["vehicle"], chunk_auto=st.get("chunk_size") == "auto")
 
 
 def _is_entry(v) -> bool:
@@ -183,6 +183,10 @@ def _flat(table: dict, leaf, prefix: str = "") -> dict:
     return out
 
 
+AUTO_CHUNK = 256
+"""The chunk size an "auto" study has until a sweep measures its cases' cost."""
+
+
 def _study_table(st: dict, base_dir):
     _unknown(st, ("name", "preset", "params", "vehicle", "load_cases", "chunk_size", "seed"),
              "[study]")
@@ -196,8 +200,11 @@ def _study_table(st: dict, base_dir):
             raise StudyError(f"[study] load case {x!r}{suggest(x, cases)} is unknown; "
                              f"accepted: {', '.join(cases) or 'none (no payload)'}")
     chunk = st.get("chunk_size", 256)
-    if isinstance(chunk, bool) or not isinstance(chunk, int) or not 1 <= chunk <= 100_000:
-        raise StudyError(f"[study] chunk_size = {chunk!r}; accepted: 1 to 100000 cases")
+    if chunk == "auto":
+        chunk = AUTO_CHUNK
+    elif isinstance(chunk, bool) or not isinstance(chunk, int) or not 1 <= chunk <= 100_000:
+        raise StudyError(f"[study] chunk_size = {chunk!r}; accepted: 1 to 100000 cases, or "
+                         "\"auto\" (sized from a case's measured cost when the sweep starts)")
     seed = st.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise StudyError(f"[study] seed = {seed!r}; accepted: a whole number >= 0")

@@ -22,6 +22,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from mixervib.files import atomic_path, write_text
+from mixervib.study.chunking import sized
 from mixervib.study.evaluate import evaluate_cases
 from mixervib.study.spec import Study, StudyError
 
@@ -139,6 +140,11 @@ def saved_chunks(out: str | Path) -> int:
     return len(_done_chunks(parts)) if parts.is_dir() else 0
 
 
+def planned_chunks(out: str | Path) -> int | None:
+    """How many chunks an unfinished sweep into ``out`` has in all (None when unknown)."""
+    return _manifest(_parts_dir(Path(out))).get("chunks")
+
+
 def sweep(study: Study, out: str | Path, scheduler: str = "local", workers: int | None = None,
           resume: bool = False, progress: bool = True,
           on_chunk: Callable[[int], None] | None = None,
@@ -186,12 +192,15 @@ def sweep(study: Study, out: str | Path, scheduler: str = "local", workers: int 
         # connect before anything is written: an unreachable scheduler leaves no files
         client = (None if scheduler == "local" and workers is None
                   else stack.enter_context(_dask_client(scheduler, workers)))
+        n_workers = 1 if client is None else len(client.scheduler_info()["workers"])
+        study, _ = sized(study, n_workers, _manifest(parts).get("chunk_size") if resume
+                         else None)
         where = scheduler if workers is None else f"LocalCluster({workers})"
         write_here = not (workers is not None if workers_write is None else workers_write)
         todo, seconds = _evaluate(study, out, parts, client, resume, progress, on_chunk,
                                   where, write_here)
     _join(parts, out, study)
-    return _summary(out, study, len(todo), seconds)
+    return {**_summary(out, study, len(todo), seconds), "chunk_size": study.chunk_size}
 
 
 def _check_options(scheduler: str, workers) -> None:
@@ -211,13 +220,17 @@ def _check_parts(parts: Path, study: Study, resume: bool) -> None:
     if not resume:
         raise StudyError(f"{parts} holds an unfinished run; accepted: --resume to finish it, "
                          "or remove it")
-    try:
-        old = json.loads((parts / "manifest.json").read_text())
-    except (OSError, ValueError):
-        old = {}
-    if old.get("digest") != study.digest():
+    if _manifest(parts).get("digest") != study.digest():
         raise StudyError(f"{parts} belongs to another study (or to an edited one); accepted: "
                          "remove it, or another output file")
+
+
+def _manifest(parts: Path) -> dict:
+    """An unfinished run's manifest (its study's digest, chunks and chunk size), or {}."""
+    try:
+        return json.loads((parts / "manifest.json").read_text())
+    except (OSError, ValueError):
+        return {}
 
 
 def _evaluate(study: Study, out: Path, parts: Path, client, resume: bool, progress: bool,
@@ -227,7 +240,8 @@ def _evaluate(study: Study, out: Path, parts: Path, client, resume: bool, progre
     seconds it took."""
     parts.mkdir(parents=True, exist_ok=True)
     write_text(parts / "manifest.json", json.dumps(
-        {"digest": study.digest(), "chunks": study.n_chunks, "cases": study.n_cases}))
+        {"digest": study.digest(), "chunks": study.n_chunks, "cases": study.n_cases,
+         "chunk_size": study.chunk_size}))
     done = _done_chunks(parts) if resume else set()
     todo = [c for c in range(study.n_chunks) if c not in done]
     bar = Progress(study.n_cases, sum(len(chunk_cases(study, c)) for c in done),

@@ -5,7 +5,7 @@
     [study]
     preset = "typical"            # or: params = "truck.toml" (beside the study file)
     load_cases = ["empty", "full"]
-    chunk_size = 200              # cases per unit of work
+    chunk_size = 200              # cases per unit of work, or "auto" (a second's work)
     seed = 1
 
     [sampling]                    # for the distributions (grids and lists are crossed)

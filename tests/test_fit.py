@@ -160,6 +160,8 @@ def test_bad_requests_on_modes_are_one_line(capsys, argv, message):
     ("f_hz\n1.3\n", ["--set-free", "seat.suspension.k,seat.suspension.c"],
      "1 residuals for 2 free parameters"),
     ("f_hz,mag\n1,x\n", [], "not a table of numbers"),
+    ("f_hz,mag\n1,2\n2,3\n", ["--input", "engine_force", "--output", "seat_acc",
+                              "--reference", "seat_actuator_force"], "is unknown"),
 ])
 def test_bad_data_is_one_line(tmp_path, capsys, text, argv, message):
     f = tmp_path / "d.csv"
@@ -167,3 +169,20 @@ def test_bad_data_is_one_line(tmp_path, capsys, text, argv, message):
     free = [] if "--set-free" in argv else ["--set-free", "seat.suspension.k"]
     code, _, err = _fit_cli(capsys, "--data", f, *free, *argv)
     assert code == 2 and message in err and err.count("\n") == 1, err
+
+
+def test_a_model_response_of_zero_is_one_line_not_a_solver_traceback(monkeypatch):
+    from types import SimpleNamespace
+
+    from mixervib.errors import AnalysisInputError
+    from mixervib.study import fit as fit_module
+
+    car = load_vehicle("mixer-6x4")
+    f = np.array([1.0, 2.0, 3.0])
+    data = FitData("frf", f, H=np.ones(3, dtype=complex), has_phase=True,
+                   weight=np.ones(3), source="d.csv")
+    monkeypatch.setattr(fit_module, "frequency_response", lambda *a, **k: SimpleNamespace(
+        H=np.zeros((2, 1, 3), dtype=complex)))  # a reference that does not move
+    with pytest.raises(AnalysisInputError, match="response is zero or not finite"):
+        fit(car, data, ["seat.suspension.k"], signals=("road_steer", "seat_acc",
+                                                       "seat_mount_acc"))

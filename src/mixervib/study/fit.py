@@ -48,6 +48,8 @@ frequencies to about 0.5 %)."""
 SIGMA_ZETA = 0.1
 """The relative uncertainty of a measured damping ratio (about 10 %, on at least 0.01)."""
 RANK_TOL = 1e-6
+NON_FINITE = 1e6
+"""The residual a trial truck gets where its response is zero or not finite."""
 Z95 = 1.959963984540054
 
 
@@ -305,10 +307,17 @@ def fit(car, data: FitData, free, *, signals=None) -> FitResult:
     x0 = np.log([values[n] for n in names])
 
     def fun(x):
-        return residuals(with_values(car, dict(zip(names, np.exp(x), strict=True))), data,
-                         signals)
+        r = residuals(with_values(car, dict(zip(names, np.exp(x), strict=True))), data,
+                      signals)
+        return np.where(np.isfinite(r), r, NON_FINITE)  # a trial truck beyond the model
 
-    r0 = fun(x0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r0 = residuals(car, data, signals)
+    if not np.all(np.isfinite(r0)):
+        raise AnalysisInputError("the model's response is zero or not finite at some of the "
+                                 "data's frequencies (a reference output that does not move, "
+                                 "or an input that does not reach the output); accepted: an "
+                                 "input, output and reference the model connects")
     if r0.size < len(names):
         raise AnalysisInputError(f"{r0.size} residuals for {len(names)} free parameters; "
                                  "accepted: at least as many data as parameters")

@@ -571,8 +571,12 @@ def case_study_dask(tmp_dir, study, what):
     sweep(study, out / "local.parquet", progress=False)
     t_local = time.perf_counter() - t0
     t0 = time.perf_counter()
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+    import dask
+
+    # as sweep(workers=2) starts its cluster: without Dask's sampling profiler
+    with dask.config.set({"distributed.worker.profile.enabled": False}), LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True,
+            dashboard_address=None) as cluster, Client(cluster) as client:
         t_start = time.perf_counter() - t0
         # each worker's first chunk pays its imports and loads the compiled kernels:
         # a cost per worker, timed apart from the steady per-chunk overhead

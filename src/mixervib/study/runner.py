@@ -279,8 +279,14 @@ def _dask_client(scheduler: str, workers: int | None):
     except ImportError:
         raise StudyError("the Dask executor needs dask.distributed: pip install "
                          "'mixervib[study]'") from None
+    import dask
+
     with contextlib.ExitStack() as stack:
         if scheduler == "local":
+            # Dask's sampling profiler takes each worker's GIL every 10 ms: with two workers
+            # busy it cost their chunks 10-35 % here, and a LocalCluster has no dashboard
+            # to show its profiles
+            stack.enter_context(dask.config.set({"distributed.worker.profile.enabled": False}))
             cluster = stack.enter_context(LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True,
                 dashboard_address=None))

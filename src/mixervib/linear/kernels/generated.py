@@ -45,7 +45,7 @@ from pathlib import Path
 
 from mixervib.linear.kernels._numba import njit
 
-GENERATOR_VERSION = 2
+GENERATOR_VERSION = 3
 """Part of every cached file's name: a change to the generator writes new files."""
 
 MIN_STEPS = 100_000
@@ -130,54 +130,27 @@ def _lines(n: int, m: int, p: int, foh: bool) -> list[str]:
     return body
 
 
-def _lane_lines(n: int, m: int, p: int, foh: bool) -> list[str]:
+def _lane_lines(n: int, m: int, p: int, foh: bool, width: int) -> list[str]:
     """The body of the same ``run`` as a loop over the modes (the compiler's vector lanes)
-    inside the loop over the steps: quicker than the scalar form on the larger shapes."""
+    inside the loop over the steps, on ``width`` >= n lanes: the real and imaginary parts of
+    the state and of every gain copied to arrays of their own, the lanes past n with zero
+    gains (they stay at zero)."""
     a, b = "    ", "        "
-    body = [f"{a}x = eta[:{n}].copy()", f"{a}z = eta[{n}:].copy()", f"{a}N = u.shape[1]"]
+    c = b + a
+    parts = [("x", "eta[:{n}]", ""), ("z", "eta[{n}:]", ""), ("wr", "pr", ""),
+             ("wi", "pi", "")]
+    body = [f"{a}{name} = np.zeros({width})" for name, _, _ in parts]
+    body += [f"{a}{name}[:{n}] = {src.format(n=n)}" for name, src, _ in parts]
+    for g, rows in [("g0", m)] + ([("g1", m)] if foh else []) + [("out", p)]:
+        body += [f"{a}{g}r = np.zeros(({rows}, {width}))", f"{a}{g}r[:, :{n}] = {g}[:, :{n}]",
+                 f"{a}{g}i = np.zeros(({rows}, {width}))", f"{a}{g}i[:, :{n}] = {g}[:, {n}:]"]
+    body.append(f"{a}N = u.shape[1]")
     if foh:
         body += [f"{a}u{j} = u[{j}, 0]" for j in range(m)]
     body.append(f"{a}for k in range(N - 1):")
     body += [f"{b}v{j} = u[{j}, k + 1]" if foh else f"{b}u{j} = u[{j}, k]" for j in range(m)]
     body += [f"{b}a{r} = 0.0" for r in range(p)]
-    c = b + a
-    body += [f"{b}for i in range({n}):", f"{c}xi = x[i]", f"{c}zi = z[i]"]
-    body += [f"{c}a{r} += out[{r}, i] * xi + out[{r}, {n} + i] * zi" for r in range(p)]
-    for part, col in (("fr", "i"), ("fi", f"{n} + i")):
-        sums = [f"g0[{j}, {col}] * u{j}" for j in range(m)]
-        sums += [f"g1[{j}, {col}] * v{j}" for j in range(m)] if foh else []
-        body.append(f"{c}{part} = " + " + ".join(sums))
-    body += [f"{c}x[i] = pr[i] * xi - pi[i] * zi + fr", f"{c}z[i] = pr[i] * zi + pi[i] * xi + fi"]
-    body += [f"{b}y[{r}, k] = a{r}" for r in range(p)]
-    if foh:
-        body += [f"{b}u{j} = v{j}" for j in range(m)]
-    body += [f"{a}for r in range({p}):", f"{b}acc = 0.0", f"{b}for i in range({n}):",
-             f"{c}acc += out[r, i] * x[i] + out[r, {n} + i] * z[i]", f"{b}y[r, N - 1] = acc"]
-    body += [f"{a}eta[:{n}] = x", f"{a}eta[{n}:] = z"]
-    return body
-
-
-def _padded_lines(n: int, m: int, p: int, foh: bool) -> list[str]:
-    """The lane loop over a number of modes rounded up to a multiple of 8 (the vector
-    width of AVX-512 in float64): the padding modes have zero gains and stay at zero."""
-    w = -(-n // 8) * 8
-    a, b = "    ", "        "
-    c = b + a
-    body = [f"{a}x = np.zeros({w})", f"{a}z = np.zeros({w})", f"{a}x[:{n}] = eta[:{n}]",
-            f"{a}z[:{n}] = eta[{n}:]", f"{a}wr = np.zeros({w})", f"{a}wi = np.zeros({w})",
-            f"{a}wr[:{n}] = pr", f"{a}wi[:{n}] = pi"]
-    for g in ["g0"] + (["g1"] if foh else []):
-        body += [f"{a}{g}r = np.zeros(({m}, {w}))", f"{a}{g}i = np.zeros(({m}, {w}))",
-                 f"{a}{g}r[:, :{n}] = {g}[:, :{n}]", f"{a}{g}i[:, :{n}] = {g}[:, {n}:]"]
-    body += [f"{a}outr = np.zeros(({p}, {w}))", f"{a}outi = np.zeros(({p}, {w}))",
-             f"{a}outr[:, :{n}] = out[:, :{n}]", f"{a}outi[:, :{n}] = out[:, {n}:]",
-             f"{a}N = u.shape[1]"]
-    if foh:
-        body += [f"{a}u{j} = u[{j}, 0]" for j in range(m)]
-    body.append(f"{a}for k in range(N - 1):")
-    body += [f"{b}v{j} = u[{j}, k + 1]" if foh else f"{b}u{j} = u[{j}, k]" for j in range(m)]
-    body += [f"{b}a{r} = 0.0" for r in range(p)]
-    body += [f"{b}for i in range({w}):", f"{c}xi = x[i]", f"{c}zi = z[i]"]
+    body += [f"{b}for i in range({width}):", f"{c}xi = x[i]", f"{c}zi = z[i]"]
     body += [f"{c}a{r} += outr[{r}, i] * xi + outi[{r}, i] * zi" for r in range(p)]
     for part, g in (("fr", "r"), ("fi", "i")):
         sums = [f"g0{g}[{j}, i] * u{j}" for j in range(m)]
@@ -187,7 +160,7 @@ def _padded_lines(n: int, m: int, p: int, foh: bool) -> list[str]:
     body += [f"{b}y[{r}, k] = a{r}" for r in range(p)]
     if foh:
         body += [f"{b}u{j} = v{j}" for j in range(m)]
-    body += [f"{a}for r in range({p}):", f"{b}acc = 0.0", f"{b}for i in range({w}):",
+    body += [f"{a}for r in range({p}):", f"{b}acc = 0.0", f"{b}for i in range({width}):",
              f"{c}acc += outr[r, i] * x[i] + outi[r, i] * z[i]", f"{b}y[r, N - 1] = acc"]
     body += [f"{a}eta[:{n}] = x[:{n}]", f"{a}eta[{n}:] = z[:{n}]"]
     return body
@@ -198,7 +171,7 @@ VARIANTS = ("scalar", "lanes", "padded")
 
 
 def source(n: int, m: int, p: int, foh: bool) -> str:
-    """The module that defines ``scalar`` and ``lanes``, both computing the recursion
+    """The module that defines each of :data:`VARIANTS`, all computing the recursion
     ``run(pr, pi, g0, g1, out, eta, u, y)`` for this shape."""
     jit = '@njit(cache=True, nogil=True, fastmath=True, error_model="numpy")'
     signature = "(pr, pi, g0, g1, out, eta, u, y):"
@@ -207,8 +180,8 @@ def source(n: int, m: int, p: int, foh: bool) -> str:
         f'{n} modes, {m} inputs, {p} outputs, {"FOH" if foh else "ZOH"}. Do not edit."""',
         "", "import numpy as np", "from numba import njit", "", "", jit,
         "def scalar" + signature, *_lines(n, m, p, foh), "", "", jit,
-        "def lanes" + signature, *_lane_lines(n, m, p, foh), "", "", jit,
-        "def padded" + signature, *_padded_lines(n, m, p, foh)]) + "\n"
+        "def lanes" + signature, *_lane_lines(n, m, p, foh, n), "", "", jit,
+        "def padded" + signature, *_lane_lines(n, m, p, foh, -(-n // 8) * 8)]) + "\n"
 
 
 @functools.lru_cache(maxsize=256)

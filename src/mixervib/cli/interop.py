@@ -19,9 +19,7 @@ def cmd_fmu(args):
                    gain=20.0 if args.gain is None else args.gain, leg=args.leg,
                    outputs=outputs)
     path = wrote(write_fmu(fm, args.out))
-    full = model.car.state_space()
-    left_out = [o for o in full.outputs if o not in fm.outputs and outputs is None
-                and o != "actuator_force"]
+    left_out = list(fm.left_out)
     d = {"fmu": path, "fmi_version": "2.0", "kinds": ["ModelExchange", "CoSimulation"],
          "model_identifier": MODEL_IDENTIFIER, "guid": fm.guid, "states": list(fm.states),
          "inputs": list(fm.inputs), "outputs": list(fm.outputs),

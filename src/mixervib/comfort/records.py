@@ -24,15 +24,16 @@ from __future__ import annotations
 import math
 import re
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from mixervib.errors import AnalysisInputError, MeasurementWarning, suggest
 from mixervib.files import atomic_write, check_input_file
+from mixervib.vehicles.base import G_STANDARD
 
-G_M_S2 = 9.80665
+G_M_S2 = G_STANDARD
 UNITS = {"m/s^2": 1.0, "m/s2": 1.0, "m/s**2": 1.0, "m s^-2": 1.0, "mm/s^2": 1e-3,
          "mm/s2": 1e-3, "g": G_M_S2}
 """Accepted units of acceleration and their factor to m/s^2."""
@@ -55,7 +56,6 @@ class Record:
     channels: dict
     t0_s: float = 0.0
     source: str = ""
-    notes: tuple = field(default_factory=tuple)
 
     @property
     def n_samples(self) -> int:

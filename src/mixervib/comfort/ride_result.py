@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mixervib.comfort import metrics
+from mixervib.comfort.records import write_csv
 from mixervib.comfort.spinal import spinal_dose
 from mixervib.display import Result
 from mixervib.errors import AnalysisInputError
@@ -87,8 +88,6 @@ class RideResult(Result):
         """The time route's seat and floor accelerations (m/s^2, unweighted, the settling
         before t = 0 included) as a CSV that ``mixervib comfort FILE --start 0`` reads back
         to this result's numbers."""
-        from mixervib.comfort.records import write_csv
-
         if self.record is None:
             raise AnalysisInputError("the record needs the time route (method time)")
         rec = dict(self.record)

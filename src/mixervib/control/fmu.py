@@ -68,6 +68,7 @@ class FmuModel:
     constants: tuple  # (name, value, unit)
     h_max_s: float
     description: str
+    left_out: tuple = ()  # the outputs that need an input's rate (D_dot), not in the FMU
 
     @property
     def guid(self) -> str:
@@ -80,7 +81,8 @@ class FmuModel:
 
 
 def _selected(ss, outputs):
-    """``ss`` with the outputs asked for (all by default) minus none that need u'."""
+    """``ss`` with the outputs asked for (all by default) minus those that need u' (which
+    are refused by name when asked for)."""
     names = list(ss.outputs) if outputs is None else list(outputs)
     for name in names:
         ss.output_index(name)  # an unknown name: one line with a did-you-mean
@@ -104,6 +106,8 @@ def fmu_model(car, *, control: str = "none", gain: float = 20.0, leg: str = "sea
         return _selected(ss, outputs)
 
     s0, s1, s2 = system(0.0), system(1.0), system(2.0)
+    full = plant if control == "none" else closed_loop(plant, IFFController(gain, leg=leg))
+    left_out = tuple(o for o in full.outputs if o not in s0.outputs) if outputs is None else ()
     parts = {}
     for k in "ABCD":
         m0, m1, m2 = (getattr(s, k) for s in (s0, s1, s2))
@@ -118,9 +122,7 @@ def fmu_model(car, *, control: str = "none", gain: float = 20.0, leg: str = "sea
         raise AnalysisInputError("the gain enters the displacements' equations; not "
                                  "exportable with the rest state used here")
     rho = float(np.max(np.abs(np.linalg.eigvals(system(gain).A))))
-    params = car.parameters() if hasattr(car, "parameters") else car.params.to_dict(
-        resolved=True)
-    constants = tuple((str(k), float(v), "") for k, v in params.items()
+    constants = tuple((str(k), float(v), "") for k, v in car.parameters().items()
                       if isinstance(v, int | float) and not isinstance(v, bool)
                       and np.isfinite(v))
     label = getattr(car, "name", None) or "half-car"
@@ -128,7 +130,8 @@ def fmu_model(car, *, control: str = "none", gain: float = 20.0, leg: str = "sea
                     s0.inputs, s0.input_units, s0.outputs, s0.output_units,
                     control == "iff", float(gain) if control == "iff" else 0.0, constants,
                     SUBSTEP_RADIANS / max(rho, 1e-9),
-                    f"{label}, {'IFF on the ' + leg if control == 'iff' else 'passive'}")
+                    f"{label}, {'IFF on the ' + leg if control == 'iff' else 'passive'}",
+                    left_out)
 
 
 def _variable(name, vr, causality, variability, *, start=None, unit="", derivative=None,

@@ -20,7 +20,7 @@ from mixervib.errors import ImplausibleParameterWarning
 from mixervib.fem.analysis import FEModes
 from mixervib.fem.elasticity import Assembled
 from mixervib.fem.layout import Region
-from mixervib.linear.modal import modes
+from mixervib.linear.modal import modes, weighted_mac
 from mixervib.params.schema import HalfCarParams
 from mixervib.vehicles.halfcar import HalfCar
 
@@ -78,13 +78,6 @@ def projection(a: Assembled, dofs=HALF_CAR_DOFS) -> np.ndarray:
         P[dofs.index(r.dofs[0]), uz[nodes]] = fit[0]
         P[dofs.index(r.dofs[1]), uz[nodes]] = fit[1]
     return P
-
-
-def weighted_mac(a, b, M) -> np.ndarray:
-    """Mass-weighted MAC between the columns of ``a`` and ``b``."""
-    num = np.abs(a.T @ M @ b) ** 2
-    den = np.outer(np.einsum("ij,ik,kj->j", a, M, a), np.einsum("ij,ik,kj->j", b, M, b))
-    return num / den
 
 
 @dataclass(frozen=True, eq=False, repr=False)

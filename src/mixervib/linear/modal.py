@@ -45,6 +45,15 @@ def mac(phi_a, phi_b) -> np.ndarray:
     return num / den
 
 
+def weighted_mac(a, b, M) -> np.ndarray:
+    """Mass-weighted MAC between the columns of ``a`` and ``b``: ``|a_i^T M b_j|^2 /
+    ((a_i^T M a_i)(b_j^T M b_j))``, so that a rotation in rad and a displacement in m count
+    by their kinetic energy."""
+    num = np.abs(a.T @ M @ b) ** 2
+    den = np.outer(np.einsum("ij,ik,kj->j", a, M, a), np.einsum("ij,ik,kj->j", b, M, b))
+    return num / den
+
+
 def _second_order(system) -> SecondOrderModel:
     if isinstance(system, SecondOrderModel):
         return system

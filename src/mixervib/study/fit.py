@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +38,7 @@ from mixervib.display import Result
 from mixervib.errors import AnalysisInputError, ImplausibleParameterWarning, suggest
 from mixervib.files import check_input_file
 from mixervib.linear.frequency import frequency_response
-from mixervib.linear.modal import best_pairs, mac, modes
+from mixervib.linear.modal import best_pairs, mac, modes, weighted_mac
 from mixervib.plotting import panels
 
 BOUND_FACTOR = 100.0
@@ -71,8 +71,9 @@ class FitData:
 def read_fit_data(path) -> FitData:
     """The measured data in a CSV (see the module's text); one line for a bad file."""
     p = check_input_file(path, "--data", suffixes=(".csv",))
-    header = p.read_text(encoding="utf-8-sig", errors="replace").splitlines()[:1]
-    names = [h.strip() for h in header[0].split(",")] if header else []
+    with open(p, encoding="utf-8-sig", errors="replace") as fh:
+        header = fh.readline()
+    names = [h.strip() for h in header.split(",")] if header.strip() else []
     if "f_hz" not in names:
         raise AnalysisInputError(f"--data {p.name}: no column f_hz{suggest('f_hz', names)}; "
                                  "accepted: f_hz with mag (phase_deg), re and im, or zeta "
@@ -118,22 +119,17 @@ def _frf_data(col: dict, f: np.ndarray, name: str) -> FitData:
 
 
 def values_of(car) -> dict[str, float]:
-    """The numbers that can be set free, by name (a vehicle's dotted, the half-car's)."""
-    if hasattr(car, "spec"):
-        return car.parameters()
-    return {k: float(v) for k, v in car.params.to_dict(resolved=True).items()
+    """The numbers that can be set free, by name (a vehicle's dotted, the half-car's):
+    the vehicle protocol's ``parameters()``, less those derived from others (None)."""
+    return {k: float(v) for k, v in car.parameters().items()
             if isinstance(v, int | float) and not isinstance(v, bool)}
 
 
 def with_values(car, changes: dict):
     """``car`` with ``changes`` (implausible intermediate trucks allowed while fitting)."""
-    if hasattr(car, "spec"):
-        return car.with_values(changes)
-    from mixervib.vehicles.halfcar import HalfCar
-
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ImplausibleParameterWarning)
-        return HalfCar(replace(car.params, **changes))
+        return car.with_values(changes)
 
 
 def _frf_residuals(car, data: FitData, signals) -> np.ndarray:
@@ -144,13 +140,6 @@ def _frf_residuals(car, data: FitData, signals) -> np.ndarray:
     ratio = np.log(model / data.H) if data.has_phase else np.log(np.abs(model / data.H))
     r = data.weight * ratio
     return np.concatenate([r.real, r.imag]) if data.has_phase else r
-
-
-def _mass_mac(a: np.ndarray, b: np.ndarray, M: np.ndarray) -> np.ndarray:
-    """The MAC weighted by the model's mass matrix over the measured DOFs (so that a
-    rotation in rad and a displacement in m count by their kinetic energy)."""
-    num = np.abs(a.T @ M @ b) ** 2
-    return num / np.outer(np.einsum("ij,ik,kj->j", a, M, a), np.einsum("ij,ik,kj->j", b, M, b))
 
 
 def pair_modes(result, data: FitData, M: np.ndarray | None = None):
@@ -166,7 +155,7 @@ def pair_modes(result, data: FitData, M: np.ndarray | None = None):
                                      f"zeta and DOFs ({', '.join(result.dofs)})")
         rows = [result.dofs.index(d) for d in data.shape_dofs]
         score = (mac(data.shapes, result.shapes[rows]) if M is None
-                 else _mass_mac(data.shapes, result.shapes[rows], M[np.ix_(rows, rows)]))
+                 else weighted_mac(data.shapes, result.shapes[rows], M[np.ix_(rows, rows)]))
     else:
         score = -np.abs(np.log(data.f_hz[:, None] / np.maximum(f_model[None, :], 1e-12)))
     meas, model = best_pairs(score)

@@ -382,8 +382,9 @@ def test_every_compiled_kernel_has_a_numpy_twin_that_agrees(paper, monkeypatch):
     from mixervib.linear.modal_time import simulate_modal
 
     assert set(kernels.TWINS) == {"modal_recursion", "second_order_frf", "window_peak",
-                                  "residue_spectra", "symmetric_eigvals", "quiet_steps",
-                                  "locate"}  # the last two: tests/test_switched_kernels
+                                  "residue_spectra", "residue_sums", "symmetric_eigvals",
+                                  "quiet_steps", "locate"}  # the last two:
+    # tests/test_switched_kernels; residue_sums: the test below
     for name, (compiled, twin) in kernels.TWINS.items():
         assert twin is not None, name
         assert kernels.chosen(name) is (compiled if compiled is not None else twin)
@@ -408,6 +409,32 @@ def test_every_compiled_kernel_has_a_numpy_twin_that_agrees(paper, monkeypatch):
         monkeypatch.setattr(kernels, "modal_recursion", fn)
         ys.append(simulate_modal(mf, ss.B, ss.C, u, 1e-4, "foh", x0, engine="auto")[0])
     assert _rel(ys[0], ys[1]) < 1e-11
+
+
+def test_residue_sums_and_their_bound_against_the_direct_sums():
+    """Both residue-sum kernels against sum_i t_i / (j w - lam_i) written out (1e-12 of
+    the pair's largest term sum; a zero term skipped), and the bound between the exact
+    sum_i |t_i| / |j w - lam_i| and sqrt(2) times it."""
+    from mixervib.linear import kernels
+
+    rng = np.random.default_rng(5)
+    nv, nq, m, nw = 6, 4, 10, 97
+    lam = -rng.uniform(0.1, 3.0, (nv, m)) + 1j * rng.uniform(-50.0, 50.0, (nv, m))
+    terms = rng.normal(size=(nv, nq, m)) + 1j * rng.normal(size=(nv, nq, m))
+    terms[2, 1, 3] = 0.0
+    w = np.sort(rng.uniform(0.0, 60.0, (nv, nw)), axis=1)
+    g = 1.0 / (1j * w[:, None, :] - lam[:, :, None])
+    exact = np.einsum("vqi,vik->vqk", terms, g)
+    exact_bound = np.einsum("vqi,vik->vqk", np.abs(terms), np.abs(g))
+    for fn in kernels.TWINS["residue_sums"]:
+        if fn is None:
+            continue
+        H = np.empty((nv, nq, nw), dtype=complex)
+        bound = np.empty((nv, nq, nw))
+        fn(lam, terms, w, H.view(float).reshape(H.shape + (2,)), bound)
+        assert np.all(np.abs(H - exact) <= 1e-12 * exact_bound)
+        assert np.all(bound >= exact_bound * (1 - 1e-14))
+        assert np.all(bound <= np.sqrt(2) * exact_bound * (1 + 1e-14))
 
 
 def test_the_numpy_twins_run_the_whole_engine_without_numba():

@@ -507,7 +507,8 @@ road_class = "C"
 speed_kmh = 60.0
 """)
     fast = evaluate_cases(study, range(study.n_cases))
-    monkeypatch.setattr(residues, "equilibrated_cond", lambda V: np.full(V.shape[0], 1e30))
+    monkeypatch.setattr(residues, "equilibrated_cond",
+                        lambda V, Vinv=None: np.full(V.shape[0], 1e30))
     solved = evaluate_cases(study, range(study.n_cases))
     assert all(s == "ok" for s in solved["status"])
     for col in ("a_w_rms", "seat_disp_rms_m", "front_susp_defl_rms_m",

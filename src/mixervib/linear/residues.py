@@ -15,21 +15,35 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mixervib.linear import kernels
+
 GUARD = 1e-9
 """The relative rounding error the fast paths promise; beyond it, the direct solve."""
 EPS = 2.2e-16
 
 
-def equilibrated_cond(V) -> np.ndarray:
+def equilibrated_cond(V, Vinv=None) -> np.ndarray:
     """An upper bound of the condition number of the eigenvector basis after its rows are
     equilibrated (the states scaled as LAPACK balances A before it computes them):
     ||W||_F ||W^-1||_F, W = V with unit rows, then unit columns. The residue products are
     invariant under such a scaling; the raw cond(V) is not (a stiff model's velocity
     states are 1e3 times its displacements), and would send good frequencies to the solve.
+    With W = R^-1 V S^-1 (R, S the row and column norms), W^-1 = S V^-1 R: a known
+    ``Vinv`` is scaled, not inverted again; ||W||_F^2 = n.
     """
-    W = V / np.linalg.norm(V, axis=-1, keepdims=True)
-    W = W / np.linalg.norm(W, axis=-2, keepdims=True)
-    return np.linalg.norm(W, axis=(-2, -1)) * np.linalg.norm(np.linalg.inv(W), axis=(-2, -1))
+    a2 = _abs2(V)
+    r2 = a2.sum(axis=-1)  # squared row norms
+    c2 = (a2 / r2[..., :, None]).sum(axis=-2)  # squared column norms of R^-1 V
+    if Vinv is None:
+        W = V / np.sqrt(r2)[..., :, None] / np.sqrt(c2)[..., None, :]
+        inv2 = _abs2(np.linalg.inv(W)).sum(axis=(-2, -1))
+    else:
+        inv2 = np.einsum("...i,...ij,...j->...", c2, _abs2(Vinv), r2)
+    return np.sqrt(V.shape[-1] * inv2)  # ||W||_F^2 = n: unit columns
+
+
+def _abs2(a):
+    return a.real * a.real + a.imag * a.imag if np.iscomplexobj(a) else a * a
 
 
 @dataclass(frozen=True, eq=False)
@@ -68,7 +82,7 @@ class Residues:
             ev, V = np.linalg.eig(A)
         Vinv = np.linalg.inv(V) if Vinv is None else Vinv
         if cond is None:
-            cond = equilibrated_cond(V)
+            cond = equilibrated_cond(V, Vinv)
         return cls(ev, V, C @ V, Vinv @ B, np.asarray(D, dtype=float), cond, A, B, C)
 
     @property
@@ -97,14 +111,18 @@ class Residues:
         left = st.left if rows is None else st.left[:, rows, :]
         D = st.D if rows is None else st.D[:, rows, :]
         s = 1j * w[:, None, :]  # (nv, 1, nw)
-        resolvent = 1.0 / (s - st.ev[:, :, None])  # (nv, n, nw)
         per_input = left[:, :, None, :] * np.swapaxes(st.right, 1, 2)[:, None, :, :]
         nv, p, m, n = per_input.shape
-        H = np.matmul(per_input.reshape(nv, p * m, n), resolvent).reshape(nv, p, m, -1)
+        H = np.empty((nv, p * m, w.shape[1]), dtype=complex)
+        bound = np.empty(H.shape)
+        kernels.residue_sums(np.ascontiguousarray(st.ev, dtype=complex),
+                             np.ascontiguousarray(per_input.reshape(nv, p * m, n),
+                                                  dtype=complex),
+                             np.ascontiguousarray(w), H.view(float).reshape(H.shape + (2,)),
+                             bound)
+        H = H.reshape(nv, p, m, -1)
         if guard and st.A is not None:
-            bound = np.matmul(np.abs(per_input).reshape(nv, p * m, n),
-                              np.abs(resolvent)).reshape(nv, p, m, -1)
-            H = st._guarded(H, bound, w, rows)
+            H = st._guarded(H, bound.reshape(H.shape), w, rows)
         H = H + D[:, :, :, None]
         if delays is not None or weights is not None:
             wts = np.ones(m) if weights is None else np.asarray(weights, dtype=float)

@@ -10,6 +10,7 @@ else the twins.
 - :func:`second_order_frf`: the second-order FRF solve, 32 frequencies in lockstep;
 - :func:`window_peak`: the peak of residue-form responses over a window, many cases;
 - :func:`residue_spectra`: weighted spectra of residue-form responses, many cases;
+- :func:`residue_sums`: residue-form responses and their rounding bounds, many cases;
 - :func:`symmetric_eigvals`: eigenvalues of many small symmetric matrices (Jacobi);
 - :func:`quiet_steps`: the switched integrator's steps between events;
 - :func:`locate`: the first event inside a step of the switched integrator.
@@ -35,6 +36,7 @@ TWINS = {
     "second_order_frf": (givens.second_order_frf_compiled, givens.second_order_frf_numpy),
     "window_peak": (residue.window_peak_compiled, residue.window_peak_numpy),
     "residue_spectra": (residue.residue_spectra_compiled, residue.residue_spectra_numpy),
+    "residue_sums": (residue.residue_sums_compiled, residue.residue_sums_numpy),
     "symmetric_eigvals": (jacobi.symmetric_eigvals_compiled, jacobi.symmetric_eigvals_numpy),
     "quiet_steps": (switched.quiet_steps_compiled, switched.quiet_steps_numpy),
     "locate": (events.locate_compiled, events.locate_numpy),
@@ -52,6 +54,7 @@ modal_recursion = chosen("modal_recursion")
 second_order_frf = chosen("second_order_frf")
 window_peak = chosen("window_peak")
 residue_spectra = chosen("residue_spectra")
+residue_sums = chosen("residue_sums")
 symmetric_eigvals = chosen("symmetric_eigvals")
 quiet_steps = chosen("quiet_steps")
 locate = chosen("locate")
@@ -64,4 +67,5 @@ def available() -> bool:
 
 __all__ = ["COMPILED", "FRF_LANES", "SPECTRA_BLOCK", "TWINS", "available", "chosen",
            "generated_recursion", "givens_pattern", "locate", "modal_recursion", "quiet_steps",
-           "residue_spectra", "second_order_frf", "symmetric_eigvals", "window_peak"]
+           "residue_spectra", "residue_sums", "second_order_frf", "symmetric_eigvals",
+           "window_peak"]

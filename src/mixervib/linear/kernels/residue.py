@@ -259,3 +259,55 @@ def residue_spectra_numpy(lam, left, right, D, delay_of, cos_d, sin_d, omega, we
         out[sl] = np.sum(weight[None] * h2, axis=2)
         bound = np.sum(weight[None] * 2.0 * np.sqrt(h2) * ts, axis=2)
         lost[sl] = np.any(2.2e-16 * cond[sl][:, None] * bound > 1e-9 * out[sl], axis=1)
+
+
+def _residue_sums(lam, terms, omega, H, bound):  # pragma: no cover - compiled
+    """H[v, q, k] = sum_i terms[v, q, i] / d_ik, d_ik = j omega[v, k] - lam[v, i] (H: the
+    float view of a complex array, (nv, nq, nw, 2)), and the sum's rounding bound over
+    eps, bound[v, q, k] = sum_i |terms[v, q, i]| (|Re d_ik| + |Im d_ik|) / |d_ik|^2, which
+    is at least sum_i |terms| / |d_ik| and at most sqrt(2) times it (no square root in the
+    loop); in real arithmetic, each pole's 1 / d formed once for every pair."""
+    nv, nq, m = terms.shape
+    nw = omega.shape[1]
+    gr = np.empty(nw)
+    gi = np.empty(nw)
+    ga = np.empty(nw)
+    for v in range(nv):
+        for q in range(nq):
+            for k in range(nw):
+                H[v, q, k, 0] = 0.0
+                H[v, q, k, 1] = 0.0
+                bound[v, q, k] = 0.0
+        for i in range(m):
+            dr = -lam[v, i].real
+            for k in range(nw):  # 1 / (j w - lam) = (dr - j di) / (dr^2 + di^2)
+                di = omega[v, k] - lam[v, i].imag
+                den = 1.0 / (dr * dr + di * di)
+                gr[k] = dr * den
+                gi[k] = -di * den
+                ga[k] = (abs(dr) + abs(di)) * den
+            for q in range(nq):
+                tr = terms[v, q, i].real
+                ti = terms[v, q, i].imag
+                ta = (tr * tr + ti * ti) ** 0.5
+                if ta == 0.0:
+                    continue  # a mode this pair does not see
+                for k in range(nw):
+                    H[v, q, k, 0] += tr * gr[k] - ti * gi[k]
+                    H[v, q, k, 1] += tr * gi[k] + ti * gr[k]
+                    bound[v, q, k] += ta * ga[k]
+
+
+# numpy's error model: a pole on the grid gives inf, as the numpy twin does
+residue_sums_compiled = (njit(cache=True, nogil=True, error_model="numpy",
+                              fastmath={"contract"})(_residue_sums)
+                         if njit is not None else None)
+
+
+def residue_sums_numpy(lam, terms, omega, H, bound):
+    """:func:`_residue_sums` by complex matrix products, case by case."""
+    d = 1j * omega[:, None, :] - lam[:, :, None]  # (nv, m, nw)
+    den = 1.0 / (d.real * d.real + d.imag * d.imag)
+    Hc = np.matmul(terms, d.conj() * den)
+    H[..., 0], H[..., 1] = Hc.real, Hc.imag
+    bound[...] = np.matmul(np.abs(terms), (np.abs(d.real) + np.abs(d.imag)) * den)

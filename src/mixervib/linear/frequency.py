@@ -59,31 +59,36 @@ def _second_order_solve(so, inputs: list[str], outputs: list[str], w: np.ndarray
         return None
     ii = [so.inputs.index(i) for i in inputs]
     oo = [so.outputs.index(o) for o in outputs]
-    n = len(so.dofs)
-    # the output maps' nonzeros as (output, row of [X; I], power of s, coefficient)
-    entries = []
-    for order, Y in enumerate((so.Yq, so.Yv, so.Ya)):
-        Ysel = Y[oo]
-        entries += [(o, d, order, Ysel[o, d]) for o, d in zip(*np.nonzero(Ysel), strict=True)]
-    for order, Y in enumerate((so.Y0, so.Y1)):
-        Ysel = Y[np.ix_(oo, ii)]
-        entries += [(o, n + j, order, Ysel[o, j])
-                    for o, j in zip(*np.nonzero(Ysel), strict=True)]
-    table = np.array(entries, dtype=float).reshape(-1, 4)
-    idx = [np.ascontiguousarray(table[:, c], dtype=np.int64) for c in range(3)]
+    out, row, order, coef = _output_table(so, ii, oo)
     H = np.empty((len(oo), len(ii), w.size), dtype=complex)  # every entry is written
     bad = np.zeros(w.size, dtype=np.bool_)
     matrices = [np.ascontiguousarray(a, dtype=float)
                 for a in (so.K, so.C, so.M, so.F0[:, ii], so.F1[:, ii])]
     pairs = kernels.givens_pattern((so.K != 0) | (so.C != 0) | (so.M != 0))
-    kernels.second_order_frf(*matrices, pairs, *idx, np.ascontiguousarray(table[:, 3]),
-                     np.ascontiguousarray(w, dtype=float),
-                     H.view(float).reshape(H.shape + (2,)), bad)
+    kernels.second_order_frf(*matrices, pairs, out, row, order, coef,
+                             np.ascontiguousarray(w, dtype=float),
+                             H.view(float).reshape(H.shape + (2,)), bad)
     if bad.any():
         raise AnalysisInputError(
             f"omega = {float(w[np.argmax(bad)]):g} rad/s is a pole of the undamped "
             "system: the response is infinite there; accepted: a grid off the undamped poles")
     return H
+
+
+def _output_table(so, ii, oo):
+    """The selected output maps' nonzeros as the kernel reads them: output, row of
+    [X; I] (the DOFs, then the inputs' identity), power of s, coefficient."""
+    n = len(so.dofs)
+    parts = [(Y[oo], 0, order) for order, Y in enumerate((so.Yq, so.Yv, so.Ya))]
+    parts += [(Y[np.ix_(oo, ii)], n, order) for order, Y in enumerate((so.Y0, so.Y1))]
+    cols = [[], [], [], []]
+    for Ysel, shift, order in parts:
+        o, d = np.nonzero(Ysel)
+        for c, v in zip(cols, (o, d + shift, np.full(o.size, order), Ysel[o, d]),
+                        strict=True):
+            c.append(v)
+    return tuple(np.concatenate(c).astype(t) for c, t in
+                 zip(cols, (np.int64, np.int64, np.int64, float), strict=True))
 
 
 def _names(x) -> list[str]:

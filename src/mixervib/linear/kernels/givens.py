@@ -12,6 +12,8 @@ grid) in ``singular_at``.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from mixervib.linear.kernels._numba import inlined, njit
@@ -22,9 +24,15 @@ FRF_LANES = 32  # frequencies solved together: each rotation is one vector loop
 def givens_pattern(pattern: np.ndarray) -> np.ndarray:
     """The (column, row) pairs of the Givens QR sequence of a matrix whose structural
     nonzeros are ``pattern`` (n, n) that meet a nonzero (fill-in included); the others
-    are identities and are skipped. Shape (n_rotations, 2), int64."""
-    n = pattern.shape[0]
+    are identities and are skipped. Shape (n_rotations, 2), int64, read-only (one array
+    per pattern, kept: a model's every frequency response asks for the same one)."""
     nz = np.array(pattern, dtype=bool)
+    return _pattern(nz.shape[0], nz.tobytes())
+
+
+@functools.lru_cache(maxsize=64)
+def _pattern(n: int, bits: bytes) -> np.ndarray:
+    nz = np.frombuffer(bits, dtype=bool).reshape(n, n).copy()
     pairs = []
     for c in range(n):
         for r in range(c + 1, n):
@@ -33,7 +41,9 @@ def givens_pattern(pattern: np.ndarray) -> np.ndarray:
                 nz[c, c:] |= nz[r, c:]
                 nz[r, c:] |= nz[c, c:]
                 nz[r, c] = False
-    return np.array(pairs, dtype=np.int64).reshape(-1, 2)
+    out = np.array(pairs, dtype=np.int64).reshape(-1, 2)
+    out.flags.writeable = False
+    return out
 
 
 def _rotate_rows_py(Ar, Ai, c, r, j0, j1, cg, sr, si):  # pragma: no cover - compiled

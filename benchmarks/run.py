@@ -562,7 +562,7 @@ def case_study_dask(tmp_dir, study, what):
 
     from dask.distributed import Client, LocalCluster
 
-    from mixervib.study.runner import evaluate_chunk, read_results, sweep
+    from mixervib.study.runner import LOCAL_CLUSTER_CONFIG, evaluate_chunk, read_results, sweep
 
     out = Path(tmp_dir)
     shutil.rmtree(out, ignore_errors=True)
@@ -573,8 +573,8 @@ def case_study_dask(tmp_dir, study, what):
     t0 = time.perf_counter()
     import dask
 
-    # as sweep(workers=2) starts its cluster: without Dask's sampling profiler
-    with dask.config.set({"distributed.worker.profile.enabled": False}), LocalCluster(
+    # as sweep(workers=2) starts its cluster: no sampling profiler, no malloc trim variable
+    with dask.config.set(LOCAL_CLUSTER_CONFIG), LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True,
             dashboard_address=None) as cluster, Client(cluster) as client:
         t_start = time.perf_counter() - t0

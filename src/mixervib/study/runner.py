@@ -268,6 +268,17 @@ def _evaluate(study: Study, out: Path, parts: Path, client, resume: bool, progre
 
 
 CONNECT_TIMEOUT_S = 30  # to reach a Dask scheduler given by address
+LOCAL_CLUSTER_CONFIG = {
+    # Dask's sampling profiler takes each worker's GIL every 10 ms: with two workers busy
+    # it cost their chunks 10-35 % here, and a LocalCluster has no dashboard to show it
+    "distributed.worker.profile.enabled": False,
+    # the nanny puts MALLOC_TRIM_THRESHOLD_=65536 in a worker's environment, which also
+    # fixes glibc's mmap threshold at 128 KB: every larger numpy temporary is mapped and
+    # its pages faulted in again. It made each chunk 19 % slower (0.185-0.187 s against
+    # 0.157-0.160 s, the same chunk in a plain process with and without the variable)
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+}
+"""The Dask settings of the LocalCluster that ``workers=`` starts."""
 
 
 @contextlib.contextmanager
@@ -283,10 +294,7 @@ def _dask_client(scheduler: str, workers: int | None):
 
     with contextlib.ExitStack() as stack:
         if scheduler == "local":
-            # Dask's sampling profiler takes each worker's GIL every 10 ms: with two workers
-            # busy it cost their chunks 10-35 % here, and a LocalCluster has no dashboard
-            # to show its profiles
-            stack.enter_context(dask.config.set({"distributed.worker.profile.enabled": False}))
+            stack.enter_context(dask.config.set(LOCAL_CLUSTER_CONFIG))
             cluster = stack.enter_context(LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True,
                 dashboard_address=None))

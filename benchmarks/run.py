@@ -485,7 +485,7 @@ def case_fem(params, repeat):
         solve_static(a, gravity_load(a), fixed)
         return solve_modes(a, fixed, 10)[0]
 
-    ours = timed(ours_fn, max(1, repeat // 3))
+    ours = timed(ours_fn, repeat)
     base = timed(lambda: _fe_baseline(fe, supports), 1)
     return row(f"FE truck: assembly + static + 10 modes ({fe.n_elements} tetrahedra, "
                f"{SOLVER})", ours, "scikit-fem asm + SuperLU", base,

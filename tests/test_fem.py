@@ -326,3 +326,84 @@ def test_pardiso_and_superlu_give_the_same_answers():
         got = solver.Factor(A, "pardiso")
         assert np.abs(got.solve(rhs) - ref).max() <= 1e-10 * np.abs(ref).max()
         assert np.abs(got.solve(rhs[:, 0]) - ref[:, 0]).max() <= 1e-10 * np.abs(ref).max()
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_block_assembly_equals_the_coo_sum_entry_for_entry(order):
+    """The global matrices summed as 3 x 3 blocks (a vector element's DOFs in threes)
+    against scipy's COO sum of the same element matrices: the same sparsity pattern,
+    sorted, and every entry within 4 eps of the largest (only the order of the sums
+    differs; measured 5e-16)."""
+    from skfem import Basis, ElementTetP0, ElementTetP1, ElementTetP2, ElementVector, MeshTet
+
+    from mixervib.fem.element_matrices import _coo_global, assemble_global, element_matrices
+
+    mesh = MeshTet().refined(2)
+    basis = Basis(mesh, ElementVector({1: ElementTetP1(), 2: ElementTetP2()}[order]))
+    rng = np.random.default_rng(9)
+    shape = basis.with_element(ElementTetP0()).dx.shape
+    sets = element_matrices(basis, rng.uniform(1e9, 2e11, shape), rng.uniform(0, 0.45, shape),
+                            rng.uniform(1e3, 8e3, shape))
+    for got, e in zip(assemble_global(basis, *sets), sets, strict=True):
+        ref = _coo_global(basis, basis.element_dofs.T, e)
+        ref.sort_indices()
+        assert got.has_sorted_indices
+        assert np.array_equal(got.indptr, ref.indptr) and np.array_equal(got.indices,
+                                                                         ref.indices)
+        assert np.abs(got.data - ref.data).max() <= 4 * np.finfo(float).eps * np.abs(
+            ref.data).max()
+
+
+def test_static_and_modes_share_one_factor_and_static_is_the_direct_solve(monkeypatch):
+    """A static solve and the modes of the same supports factor K_ff + M_ff once; the
+    static solve (conjugate gradients preconditioned with it) equals a direct solve of
+    K_ff to 1e-9 of the largest displacement (both at the rounding floor of this matrix:
+    measured 5e-15 here, 2.6e-9 on the default truck, where one step of iterative
+    refinement moves the direct solution by 1.7e-9 itself) with a residual no larger than
+    the direct solve's; the modes are those of their own factor, bit for bit."""
+    from skfem import MeshTet
+
+    from mixervib.fem import elasticity, solver
+    from mixervib.fem.mesh import FEMesh, Material
+
+    mesh = MeshTet().refined(3)
+    fe = FEMesh(mesh, np.zeros(mesh.nelements, dtype=int), ("steel",),
+                {"steel": Material("steel", 2.1e11, 0.3, 7850.0, 2.5e8)}, 1.0)
+    made = []
+    real = solver.Factor
+
+    def counted(A, *args, **kwargs):
+        made.append(A.shape)
+        return real(A, *args, **kwargs)
+
+    monkeypatch.setattr(solver, "Factor", counted)
+    a = elasticity.assemble(fe)
+    fixed = a.basis.get_dofs(lambda x: x[0] == 0.0).all()
+    f = elasticity.gravity_load(a)
+    u = elasticity.solve_static(a, f, fixed)
+    omega, _ = elasticity.solve_modes(a, fixed, 4)
+    assert len(made) == 1
+    free = np.setdiff1d(np.arange(a.K.shape[0]), fixed)
+    Kf = a.K[free][:, free].tocsr()
+    direct = real(Kf).solve(f[free])
+    assert np.abs(u[free] - direct).max() <= 1e-9 * np.abs(direct).max()
+    assert np.linalg.norm(Kf @ u[free] - f[free]) <= 2 * np.linalg.norm(
+        Kf @ direct - f[free]) + 1e-14 * np.linalg.norm(f[free])
+    fresh = elasticity.assemble(fe)
+    assert np.array_equal(elasticity.solve_modes(fresh, fixed, 4)[0], omega)
+
+
+def test_a_freed_factor_says_so_and_frees_once():
+    from scipy import sparse
+
+    from mixervib.fem import solver
+
+    A = sparse.diags([-np.ones(9), 4 * np.ones(10), -np.ones(9)], [-1, 0, 1]).tocsr()
+    F = solver.Factor(A)
+    x = F.solve(np.ones(10))
+    np.testing.assert_allclose(A @ x, np.ones(10), rtol=1e-13)
+    F.free()
+    F.free()
+    if F.solver == "pardiso":
+        with pytest.raises(ValueError, match="freed"):
+            F.solve(np.ones(10))

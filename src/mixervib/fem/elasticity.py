@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 G_STANDARD = 9.80665
+MODAL_SHIFT = -1.0
+"""(rad/s)^2: the modes' shift-invert factors K - shift M, which also factorises where K is
+singular (rigid-body modes), and the static solve is preconditioned with the same factor."""
+STATIC_MAX_ITERATIONS = 200
 
 
 @dataclass(frozen=True, eq=False)
@@ -18,6 +22,9 @@ class Assembled:
     K: object
     M: object
     order: int
+    factors: dict = field(default_factory=dict, repr=False)
+    """(fixed DOFs, shift) -> (free DOFs, K_ff, M_ff, factor of K_ff - shift M_ff): one
+    factorisation for the static solve and the modes of the same supports."""
 
 
 def assemble(fe, order: int = 1) -> Assembled:
@@ -127,35 +134,81 @@ def stress_component(a: Assembled, u: np.ndarray, i: int, j: int) -> np.ndarray:
     return s.mean(axis=1)
 
 
-def solve_static(a: Assembled, f: np.ndarray, fixed: np.ndarray) -> np.ndarray:
-    """Displacements (m) under ``f`` with the DOFs ``fixed`` held at zero (the sparse SPD
-    solver of :mod:`mixervib.fem.solver`)."""
+def constrained(a: Assembled, fixed: np.ndarray, shift: float = MODAL_SHIFT):
+    """(free DOFs, K_ff, M_ff, factor of K_ff - shift M_ff) with the DOFs ``fixed`` held at
+    zero: factored once by the sparse SPD solver (:mod:`mixervib.fem.solver`) and kept on
+    ``a`` for every later solve with the same supports."""
     from mixervib.fem.solver import Factor
 
-    free = np.setdiff1d(np.arange(a.K.shape[0]), fixed)
+    fixed = np.unique(np.asarray(fixed, dtype=np.int64))
+    key = (fixed.tobytes(), float(shift))
+    if key not in a.factors:
+        free = np.setdiff1d(np.arange(a.K.shape[0]), fixed)
+        Kf = a.K[free][:, free].tocsr()
+        Mf = a.M[free][:, free].tocsr()
+        a.factors[key] = (free, Kf, Mf, Factor((Kf - shift * Mf).tocsr()))
+    return a.factors[key]
+
+
+def solve_static(a: Assembled, f: np.ndarray, fixed: np.ndarray) -> np.ndarray:
+    """Displacements (m) under ``f`` with the DOFs ``fixed`` held at zero.
+
+    Conjugate gradients on K_ff u = f_ff preconditioned with the modes' factor of
+    K_ff - shift M_ff (:func:`constrained`), so that a static solve and the modes of the
+    same supports share one factorisation: the preconditioned operator's eigenvalues are
+    w^2 / (w^2 - shift), within 1 % of 1 for the supported truck (lowest w^2 ~ 100-300), and
+    a few iterations reach rounding. It stops when an update no longer changes u by more
+    than rounding; where it does not get there (a support that leaves K_ff nearly singular)
+    K_ff is factored itself.
+    """
+    from mixervib.fem.solver import Factor
+
+    free, Kf, _, factor = constrained(a, fixed)
+    b = np.asarray(f, dtype=float)[free]
     u = np.zeros(a.K.shape[0])
-    u[free] = Factor(a.K[free][:, free]).solve(f[free])
+    x = _preconditioned_cg(Kf, b, factor.solve)
+    u[free] = x if x is not None else Factor(Kf).solve(b)
     return u
 
 
-def solve_modes(a: Assembled, fixed: np.ndarray, n: int = 10, shift: float = -1.0):
+def _preconditioned_cg(A, b, precondition, tol: float = 4e-16):
+    """x with A x = b by conjugate gradients, ``precondition`` applying an approximate
+    A^-1; None when ||dx|| <= tol ||x|| is not reached in
+    :data:`STATIC_MAX_ITERATIONS`."""
+    x = precondition(b)
+    r = b - A @ x
+    z = precondition(r)
+    p, rz = z, float(r @ z)
+    for _ in range(STATIC_MAX_ITERATIONS):
+        if rz == 0.0:
+            return x
+        Ap = A @ p
+        alpha = rz / float(p @ Ap)
+        dx = alpha * p
+        x = x + dx
+        if np.max(np.abs(dx)) <= tol * np.max(np.abs(x)):
+            return x
+        r = r - alpha * Ap
+        z = precondition(r)
+        rz, rz_old = float(r @ z), rz
+        p = z + (rz / rz_old) * p
+    return None
+
+
+def solve_modes(a: Assembled, fixed: np.ndarray, n: int = 10, shift: float = MODAL_SHIFT):
     """The ``n`` lowest modes: omega (rad/s) and mass-normalised shapes (full DOF vectors).
 
     Shift-invert Lanczos (``scipy.sparse.linalg.eigsh``) on the constrained generalised
     problem K phi = omega^2 M phi, shifted by ``shift`` (rad/s)^2 below zero so that
-    rigid-body modes (K singular) factorise too; K - shift M factored once by the sparse SPD
-    solver (:mod:`mixervib.fem.solver`) and its factor used at every Lanczos step. The
-    Lanczos start vector is seeded, so that the same model gives the same modes to the
-    last digit (ARPACK's own random start moved them by up to 1e-9 from run to run).
+    rigid-body modes (K singular) factorise too; K - shift M factored once
+    (:func:`constrained`, shared with the static solve of the same supports) and its factor
+    used at every Lanczos step. The Lanczos start vector is seeded, so that the same model
+    gives the same modes to the last digit (ARPACK's own random start moved them by up to
+    1e-9 from run to run).
     """
     from scipy.sparse.linalg import LinearOperator, eigsh
 
-    from mixervib.fem.solver import Factor
-
-    free = np.setdiff1d(np.arange(a.K.shape[0]), fixed)
-    Kf = a.K[free][:, free]
-    Mf = a.M[free][:, free]
-    factor = Factor((Kf - shift * Mf).tocsr())
+    free, Kf, Mf, factor = constrained(a, fixed, shift)
     op = LinearOperator(Kf.shape, matvec=factor.solve, dtype=float)
     v0 = np.random.default_rng(0).standard_normal(Kf.shape[0])
     lam, vec = eigsh(Kf, k=n, M=Mf, sigma=shift, which="LM", v0=v0, OPinv=op)

@@ -18,6 +18,7 @@ The element matrices are then summed into the global ones by their DOFs, as ``as
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import bsr_matrix
 
 BLOCK = 2048  # elements per block: the block's arrays stay within a few tens of MB
 
@@ -59,17 +60,43 @@ def element_matrices(basis, E: np.ndarray, nu: np.ndarray, rho: np.ndarray):
 
 
 def assemble_global(basis, *element_sets: np.ndarray) -> list:
-    """The global sparse matrices (CSR) of each set of element matrices, summed by their
-    DOFs (scipy's COO to CSR: quicker here than sorting the shared pattern once)."""
-    from scipy.sparse import coo_matrix
+    """The global sparse matrices (CSR, sorted indices) of each set of element matrices,
+    summed by their DOFs.
 
+    A vector element's DOFs come in threes (x, y, z of one node or edge point: global
+    3 g, 3 g + 1, 3 g + 2), so the element matrices are summed as 3 x 3 blocks keyed by
+    the points' pair: one sort of the blocks' keys (a ninth of the entries) serves every
+    set, and each set is then nine weighted counts and a block-to-CSR conversion (K and M
+    of the default truck in 128-144 ms, against 285 ms through scipy's COO to CSR, whose
+    duplicate summing sorts every row; the entries equal to 5.5e-16 of the largest, only
+    the order of the sums differs). Other layouts take the COO route.
+    """
     dofs = basis.element_dofs.T  # (elements, local)
+    n_el, n_loc = dofs.shape
+    points = dofs[:, 0::3] // 3 if n_loc % 3 == 0 else None
+    if points is None or basis.N % 3 or not np.array_equal(
+            dofs.reshape(n_el, -1, 3), 3 * points[:, :, None] + np.arange(3)):
+        return [_coo_global(basis, dofs, e) for e in element_sets]
+    nb, n_pts = points.shape[1], basis.N // 3
+    keys = (points[:, :, None] * n_pts + points[:, None, :]).ravel()  # (el, a, b)
+    pattern, where = np.unique(keys, return_inverse=True)
+    indptr = np.searchsorted(pattern, np.arange(n_pts + 1) * n_pts)
     out = []
     for e in element_sets:
-        rows = np.broadcast_to(dofs[:, :, None], e.shape).ravel()
-        cols = np.broadcast_to(dofs[:, None, :], e.shape).ravel()
-        out.append(coo_matrix((e.ravel(), (rows, cols)), shape=(basis.N, basis.N)).tocsr())
+        blocks = e.reshape(n_el, nb, 3, nb, 3).transpose(0, 1, 3, 2, 4).reshape(-1, 9)
+        data = np.stack([np.bincount(where, weights=blocks[:, c], minlength=pattern.size)
+                         for c in range(9)], axis=1).reshape(-1, 3, 3)
+        out.append(bsr_matrix((data, pattern % n_pts, indptr),
+                              shape=(basis.N, basis.N)).tocsr())
     return out
+
+
+def _coo_global(basis, dofs, e):
+    from scipy.sparse import coo_matrix
+
+    rows = np.broadcast_to(dofs[:, :, None], e.shape).ravel()
+    cols = np.broadcast_to(dofs[:, None, :], e.shape).ravel()
+    return coo_matrix((e.ravel(), (rows, cols)), shape=(basis.N, basis.N)).tocsr()
 
 
 def scikit_fem_assembly(basis, E, nu, rho) -> tuple:

@@ -1,8 +1,9 @@
 """The finite elements' sparse symmetric positive definite solver, chosen here and nowhere
 else: PARDISO (Intel MKL's, through ``pypardiso``, its SPD mode on the upper triangle)
 where it is installed (the ``fem`` extra on x86-64), else SuperLU (scipy). One factor a
-matrix, reused by every solve with it (the static load cases, each step of the
-shift-invert Lanczos iteration). MKL runs PARDISO on one thread: on two its parallel
+matrix, reused by every solve with it (each step of the shift-invert Lanczos iteration,
+and the static solve it preconditions: :func:`mixervib.fem.elasticity.constrained` keeps
+it on the assembly), and freed when collected. MKL runs PARDISO on one thread: on two its parallel
 factorisation summed in a different order from run to run (modes moved by 1e-10), and
 the same model must give the same answer to the last digit.
 ``MIXERVIB_FE_SOLVER=superlu`` forces the fallback (the tests compare the two).
@@ -57,6 +58,23 @@ class Factor:
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         if self.solver == "pardiso":
+            if self._pardiso is None:
+                raise ValueError("this factor was freed")
             x = self._pardiso.solve(self._upper, np.asarray(b, dtype=float))
             return x.reshape(np.shape(b))
         return self._lu.solve(np.asarray(b, dtype=float))
+
+    def free(self) -> None:
+        """Release PARDISO's memory of this factor (MKL keeps it per handle until asked,
+        and pypardiso does not ask when its solver is collected: a factor of the default
+        truck left about 25 MB behind, every one, measured). Called when the factor
+        is collected; idempotent."""
+        solver, self._pardiso = getattr(self, "_pardiso", None), None
+        if solver is not None:
+            solver.free_memory(everything=True)
+
+    def __del__(self):
+        try:
+            self.free()
+        except Exception:  # noqa: BLE001 - at interpreter exit MKL may already be unloaded
+            pass

@@ -321,6 +321,31 @@ def test_dask_workers_warm_up_once_and_write_their_own_parts(tmp_path):
     assert all(e["written_s"] > 0 and e["pid"] != os.getpid() for e in entries)
 
 
+def test_the_local_cluster_s_workers_run_without_malloc_trim_or_profiler(monkeypatch):
+    """sweep(workers=N)'s settings: the nanny's MALLOC_TRIM_THRESHOLD_ (which pins glibc's
+    mmap threshold: 19 % a chunk, docs/studies.md) is not in a worker's environment, and
+    Dask's sampling profiler is off there; Dask's own default sets both."""
+    pytest.importorskip("distributed")
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    from mixervib.study.runner import LOCAL_CLUSTER_CONFIG
+
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+
+    def worker_settings():
+        return (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
+                dask.config.get("distributed.worker.profile.enabled"))
+
+    for config, want in ((LOCAL_CLUSTER_CONFIG, (None, False)), ({}, ("65536", True))):
+        with dask.config.set(config), LocalCluster(
+                n_workers=1, threads_per_worker=1, processes=True,
+                dashboard_address=None) as cluster, Client(cluster) as client:
+            got = list(client.run(worker_settings).values())
+        monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)  # the nanny sets it here
+        assert got == [want]
+
+
 def test_unreachable_scheduler_is_one_clear_error_and_writes_nothing(tmp_path, monkeypatch):
     from mixervib.study import runner
 

@@ -407,3 +407,24 @@ def test_a_freed_factor_says_so_and_frees_once():
     if F.solver == "pardiso":
         with pytest.raises(ValueError, match="freed"):
             F.solve(np.ones(10))
+
+
+def test_static_solve_falls_back_to_its_own_factor_when_the_iteration_stalls(monkeypatch):
+    """Where conjugate gradients do not reach rounding within their limit (forced here:
+    no iterations allowed), K_ff is factored itself: the direct answer, not a partial one."""
+    from skfem import MeshTet
+
+    from mixervib.fem import elasticity, solver
+    from mixervib.fem.mesh import FEMesh, Material
+
+    mesh = MeshTet().refined(2)
+    fe = FEMesh(mesh, np.zeros(mesh.nelements, dtype=int), ("steel",),
+                {"steel": Material("steel", 2.1e11, 0.3, 7850.0, 2.5e8)}, 1.0)
+    a = elasticity.assemble(fe)
+    fixed = a.basis.get_dofs(lambda x: x[0] == 0.0).all()
+    f = elasticity.gravity_load(a)
+    monkeypatch.setattr(elasticity, "STATIC_MAX_ITERATIONS", 0)
+    u = elasticity.solve_static(a, f, fixed)
+    free = np.setdiff1d(np.arange(a.K.shape[0]), fixed)
+    direct = solver.Factor(a.K[free][:, free].tocsr()).solve(f[free])
+    assert np.array_equal(u[free], direct)

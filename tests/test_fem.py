@@ -428,3 +428,20 @@ def test_static_solve_falls_back_to_its_own_factor_when_the_iteration_stalls(mon
     free = np.setdiff1d(np.arange(a.K.shape[0]), fixed)
     direct = solver.Factor(a.K[free][:, free].tocsr()).solve(f[free])
     assert np.array_equal(u[free], direct)
+
+
+def test_the_preconditioned_iteration_gives_up_on_an_indefinite_matrix():
+    """A K_ff that is not positive definite (a support that leaves it singular, or worse)
+    makes the iteration return None, so that the caller factors K_ff itself, never an
+    infinite or half-converged answer."""
+    from scipy import sparse
+
+    from mixervib.fem.elasticity import _preconditioned_cg
+
+    A = sparse.diags([1.0, -1.0, 2.0]).tocsr()
+    assert _preconditioned_cg(A, np.array([1.0, 1.0, 1.0]), lambda v: v.copy()) is None
+    Z = sparse.csr_matrix((3, 3))
+    assert _preconditioned_cg(Z, np.array([1.0, 0.0, 0.0]), lambda v: v.copy()) is None
+    spd = sparse.diags([1.0, 2.0, 4.0]).tocsr()
+    x = _preconditioned_cg(spd, np.array([1.0, 2.0, 4.0]), lambda v: v / spd.diagonal())
+    np.testing.assert_array_equal(x, [1.0, 1.0, 1.0])

@@ -173,8 +173,9 @@ def solve_static(a: Assembled, f: np.ndarray, fixed: np.ndarray) -> np.ndarray:
 
 def _preconditioned_cg(A, b, precondition, tol: float = 4e-16):
     """x with A x = b by conjugate gradients, ``precondition`` applying an approximate
-    A^-1; None when ||dx|| <= tol ||x|| is not reached in
-    :data:`STATIC_MAX_ITERATIONS`."""
+    A^-1; None when ||dx|| <= tol ||x|| is not reached in :data:`STATIC_MAX_ITERATIONS`,
+    or A is not positive definite along a search direction (supports that leave K_ff
+    singular), or a step is not finite."""
     x = precondition(b)
     r = b - A @ x
     z = precondition(r)
@@ -183,10 +184,16 @@ def _preconditioned_cg(A, b, precondition, tol: float = 4e-16):
         if rz == 0.0:
             return x
         Ap = A @ p
-        alpha = rz / float(p @ Ap)
+        pAp = float(p @ Ap)
+        if not pAp > 0.0:
+            return None
+        alpha = rz / pAp
         dx = alpha * p
         x = x + dx
-        if np.max(np.abs(dx)) <= tol * np.max(np.abs(x)):
+        step = float(np.max(np.abs(dx)))
+        if not np.isfinite(step):
+            return None
+        if step <= tol * np.max(np.abs(x)):
             return x
         r = r - alpha * Ap
         z = precondition(r)

@@ -3,9 +3,11 @@
 With A = V diag(lambda) V^-1, H(j w) = (C V) diag(1 / (j w - lambda)) (V^-1 B) + D: one
 eigen-decomposition serves every frequency. The sum can lose digits where its terms
 cancel (a velocity near w = 0, a mode the input barely reaches): its rounding error is
-bounded by eps cond(V) sum_i |c_i| |b_i| / |j w - lambda_i|, and where that bound exceeds
-:data:`GUARD` of the response the frequency is solved directly, (j w I - A) X = B, so
-the residue form is never the less accurate answer. The single-system, batched and
+bounded by eps cond(V) sum_i |c_i| |b_i| / |j w - lambda_i| (computed with
+(|Re d| + |Im d|) / |d|^2 for 1 / |d|, at most sqrt 2 larger: no square root in the
+compiled sums, :func:`mixervib.linear.kernels.residue_sums`), and where that bound
+exceeds :data:`GUARD` of the response the frequency is solved directly, (j w I - A) X = B,
+so the residue form is never the less accurate answer. The single-system, batched and
 study frequency responses all go through :class:`Residues`.
 """
 

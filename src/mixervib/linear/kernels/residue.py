@@ -1,11 +1,13 @@
-"""Residue-form responses of many cases at once: their peak over a window and their
-weighted spectra.
+"""Residue-form responses of many cases at once: the responses themselves, their peak
+over a window and their weighted spectra.
 
 ``window_peak`` finds max |H(j w)| over a log grid and refines it by golden section, for
 each case (the study's peak transmissibility, and the single-case peak search with one
 case). ``residue_spectra`` integrates weighted |H(j w)|^2 over a grid, each input
 delayed per case (the study's spectral ride metrics: every tyre at its own distance).
-Each compiled kernel (numba) has a numpy twin with the same arguments that gives the
+``residue_sums`` forms the responses and their rounding bounds on a grid (every
+frequency response in residue form: :class:`mixervib.linear.residues.Residues`). Each
+compiled kernel (numba) has a numpy twin with the same arguments that gives the
 same numbers (1e-12, tested).
 """
 

@@ -300,14 +300,15 @@ def _residue_sums(lam, terms, omega, H, bound):  # pragma: no cover - compiled
                     bound[v, q, k] += ta * ga[k]
 
 
-# numpy's error model: a pole on the grid gives inf, as the numpy twin does
+# numpy's error model: a pole exactly on the grid gives a non-finite response (inf or
+# NaN), as the numpy twin does, instead of a Python check per division
 residue_sums_compiled = (njit(cache=True, nogil=True, error_model="numpy",
                               fastmath={"contract"})(_residue_sums)
                          if njit is not None else None)
 
 
 def residue_sums_numpy(lam, terms, omega, H, bound):
-    """:func:`_residue_sums` by complex matrix products, case by case."""
+    """:func:`_residue_sums` by complex matrix products over the stack."""
     d = 1j * omega[:, None, :] - lam[:, :, None]  # (nv, m, nw)
     den = 1.0 / (d.real * d.real + d.imag * d.imag)
     Hc = np.matmul(terms, d.conj() * den)

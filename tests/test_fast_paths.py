@@ -460,3 +460,19 @@ def test_the_numpy_twins_run_the_whole_engine_without_numba():
     np.testing.assert_allclose(runs[0][1], runs[1][1], rtol=1e-10)
     np.testing.assert_allclose(runs[0][2], runs[1][2], rtol=0, atol=1e-12 * max(
         1.0, np.abs(runs[1][2]).max()))
+
+
+def test_condition_from_a_known_inverse_equals_the_equilibrated_basis_own():
+    """equilibrated_cond from V and its known inverse (scaled, not inverted again) against
+    ||W||_F ||W^-1||_F written out, W = V with unit rows then unit columns, on badly
+    scaled random complex bases (rows 1e-3 to 1e3): 1e-12."""
+    from mixervib.linear.residues import equilibrated_cond
+
+    rng = np.random.default_rng(11)
+    V = (rng.normal(size=(4, 9, 9)) + 1j * rng.normal(size=(4, 9, 9))) * np.geomspace(
+        1e-3, 1e3, 9)[None, :, None]
+    W = V / np.linalg.norm(V, axis=-1, keepdims=True)
+    W = W / np.linalg.norm(W, axis=-2, keepdims=True)
+    want = np.linalg.norm(W, axis=(-2, -1)) * np.linalg.norm(np.linalg.inv(W), axis=(-2, -1))
+    np.testing.assert_allclose(equilibrated_cond(V, np.linalg.inv(V)), want, rtol=1e-12)
+    np.testing.assert_allclose(equilibrated_cond(V), want, rtol=1e-12)

@@ -354,6 +354,17 @@ def test_block_assembly_equals_the_coo_sum_entry_for_entry(order):
             ref.data).max()
 
 
+def _steel_cube(refinements: int):
+    """The unit cube of steel (one part) on scikit-fem's tetrahedral mesh, refined."""
+    from skfem import MeshTet
+
+    from mixervib.fem.mesh import FEMesh, Material
+
+    mesh = MeshTet().refined(refinements)
+    return FEMesh(mesh, np.zeros(mesh.nelements, dtype=int), ("steel",),
+                  {"steel": Material("steel", 2.1e11, 0.3, 7850.0, 2.5e8)}, 1.0)
+
+
 def test_static_and_modes_share_one_factor_and_static_is_the_direct_solve(monkeypatch):
     """A static solve and the modes of the same supports factor K_ff + M_ff once; the
     static solve (conjugate gradients preconditioned with it) equals a direct solve of
@@ -361,14 +372,9 @@ def test_static_and_modes_share_one_factor_and_static_is_the_direct_solve(monkey
     measured 5e-15 here, 2.6e-9 on the default truck, where one step of iterative
     refinement moves the direct solution by 1.7e-9 itself) with a residual no larger than
     the direct solve's; the modes are those of their own factor, bit for bit."""
-    from skfem import MeshTet
-
     from mixervib.fem import elasticity, solver
-    from mixervib.fem.mesh import FEMesh, Material
 
-    mesh = MeshTet().refined(3)
-    fe = FEMesh(mesh, np.zeros(mesh.nelements, dtype=int), ("steel",),
-                {"steel": Material("steel", 2.1e11, 0.3, 7850.0, 2.5e8)}, 1.0)
+    fe = _steel_cube(3)
     made = []
     real = solver.Factor
 
@@ -412,14 +418,9 @@ def test_a_freed_factor_says_so_and_frees_once():
 def test_static_solve_falls_back_to_its_own_factor_when_the_iteration_stalls(monkeypatch):
     """Where conjugate gradients do not reach rounding within their limit (forced here:
     no iterations allowed), K_ff is factored itself: the direct answer, not a partial one."""
-    from skfem import MeshTet
-
     from mixervib.fem import elasticity, solver
-    from mixervib.fem.mesh import FEMesh, Material
 
-    mesh = MeshTet().refined(2)
-    fe = FEMesh(mesh, np.zeros(mesh.nelements, dtype=int), ("steel",),
-                {"steel": Material("steel", 2.1e11, 0.3, 7850.0, 2.5e8)}, 1.0)
+    fe = _steel_cube(2)
     a = elasticity.assemble(fe)
     fixed = a.basis.get_dofs(lambda x: x[0] == 0.0).all()
     f = elasticity.gravity_load(a)

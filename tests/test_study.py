@@ -1,6 +1,7 @@
 """Design studies: the batched engine against the single-case API, the study file's
 checks, kill and resume (a process, a Dask worker), optimisation and the report."""
 
+import contextlib
 import json
 import os
 import signal
@@ -270,16 +271,23 @@ def test_killed_sweep_resumes_to_the_same_file(tmp_path, sig):
     assert not parts.exists()
 
 
-def test_dask_local_cluster_survives_a_killed_worker(tmp_path):
-    pytest.importorskip("distributed")
+@contextlib.contextmanager
+def _local_cluster(n_workers: int = 2):
+    """A LocalCluster of one-thread worker processes and its client, as sweep starts it."""
     from dask.distributed import Client, LocalCluster
 
+    with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        yield cluster, client
+
+
+def test_dask_local_cluster_survives_a_killed_worker(tmp_path):
+    pytest.importorskip("distributed")
     study = read_study(_study(tmp_path, chunk=2, n=4))
     ref = tmp_path / "ref.parquet"
     sweep(study, ref, progress=False)
     out = tmp_path / "dask.parquet"
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+    with _local_cluster() as (cluster, client):
         pids = list(client.run(os.getpid).values())
         assert len(pids) == 2
         killed = []
@@ -302,14 +310,11 @@ def test_dask_local_cluster_survives_a_killed_worker(tmp_path):
 
 def test_dask_workers_warm_up_once_and_write_their_own_parts(tmp_path):
     pytest.importorskip("distributed")
-    from dask.distributed import Client, LocalCluster
-
     study = read_study(_study(tmp_path, chunk=3, n=4))
     ref = tmp_path / "ref.parquet"
     sweep(study, ref, progress=False)
     out = tmp_path / "dask.parquet"
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+    with _local_cluster() as (cluster, client):
         sweep(study, out, scheduler=cluster.scheduler_address, progress=False,
               workers_write=True)
         warm = client.run(lambda dask_worker: dask_worker.mixervib_warm_up_s)
@@ -327,7 +332,6 @@ def test_the_local_cluster_s_workers_run_without_malloc_trim_or_profiler(monkeyp
     Dask's sampling profiler is off there; Dask's own default sets both."""
     pytest.importorskip("distributed")
     import dask
-    from dask.distributed import Client, LocalCluster
 
     from mixervib.study.runner import LOCAL_CLUSTER_CONFIG
 
@@ -338,9 +342,7 @@ def test_the_local_cluster_s_workers_run_without_malloc_trim_or_profiler(monkeyp
                 dask.config.get("distributed.worker.profile.enabled"))
 
     for config, want in ((LOCAL_CLUSTER_CONFIG, (None, False)), ({}, ("65536", True))):
-        with dask.config.set(config), LocalCluster(
-                n_workers=1, threads_per_worker=1, processes=True,
-                dashboard_address=None) as cluster, Client(cluster) as client:
+        with dask.config.set(config), _local_cluster(1) as (_, client):
             got = list(client.run(worker_settings).values())
         monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)  # the nanny sets it here
         assert got == [want]

@@ -560,9 +560,8 @@ def case_study_dask(tmp_dir, study, what):
     start-up timed apart, then the per-chunk overhead over perfect two-way scaling."""
     import shutil
 
-    from dask.distributed import Client, LocalCluster
-
-    from mixervib.study.runner import LOCAL_CLUSTER_CONFIG, evaluate_chunk, read_results, sweep
+    from mixervib.study.dask_plugin import local_cluster
+    from mixervib.study.runner import evaluate_chunk, read_results, sweep
 
     out = Path(tmp_dir)
     shutil.rmtree(out, ignore_errors=True)
@@ -571,12 +570,7 @@ def case_study_dask(tmp_dir, study, what):
     sweep(study, out / "local.parquet", progress=False)
     t_local = time.perf_counter() - t0
     t0 = time.perf_counter()
-    import dask
-
-    # as sweep(workers=2) starts its cluster: no sampling profiler, no malloc trim variable
-    with dask.config.set(LOCAL_CLUSTER_CONFIG), LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True,
-            dashboard_address=None) as cluster, Client(cluster) as client:
+    with local_cluster(2) as (cluster, client):  # as sweep(workers=2) starts it
         t_start = time.perf_counter() - t0
         # each worker's first chunk pays its imports and loads the compiled kernels:
         # a cost per worker, timed apart from the steady per-chunk overhead

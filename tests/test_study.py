@@ -1,7 +1,6 @@
 """Design studies: the batched engine against the single-case API, the study file's
 checks, kill and resume (a process, a Dask worker), optimisation and the report."""
 
-import contextlib
 import json
 import os
 import signal
@@ -271,14 +270,10 @@ def test_killed_sweep_resumes_to_the_same_file(tmp_path, sig):
     assert not parts.exists()
 
 
-@contextlib.contextmanager
-def _local_cluster(n_workers: int = 2):
-    """A LocalCluster of one-thread worker processes and its client, as sweep starts it."""
-    from dask.distributed import Client, LocalCluster
+def _local_cluster(n_workers: int = 2, **kwargs):
+    from mixervib.study.dask_plugin import local_cluster
 
-    with LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:
-        yield cluster, client
+    return local_cluster(n_workers, **kwargs)
 
 
 def test_dask_local_cluster_survives_a_killed_worker(tmp_path):
@@ -329,23 +324,26 @@ def test_dask_workers_warm_up_once_and_write_their_own_parts(tmp_path):
 def test_the_local_cluster_s_workers_run_without_malloc_trim_or_profiler(monkeypatch):
     """sweep(workers=N)'s settings: the nanny's MALLOC_TRIM_THRESHOLD_ (which pins glibc's
     mmap threshold: 19 % a chunk, docs/studies.md) is not in a worker's environment, and
-    Dask's sampling profiler is off there; Dask's own default sets both."""
+    Dask's sampling profiler is off there; Dask's own default sets both. Either way this
+    process's environment is as it was once the cluster closes (the nanny writes its
+    workers' variables into it)."""
     pytest.importorskip("distributed")
     import dask
 
-    from mixervib.study.runner import LOCAL_CLUSTER_CONFIG
+    from mixervib.study.dask_plugin import LOCAL_CLUSTER_CONFIG
 
     monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    before = dict(os.environ)
 
     def worker_settings():
         return (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
                 dask.config.get("distributed.worker.profile.enabled"))
 
     for config, want in ((LOCAL_CLUSTER_CONFIG, (None, False)), ({}, ("65536", True))):
-        with dask.config.set(config), _local_cluster(1) as (_, client):
+        with _local_cluster(1, config=config) as (_, client):
             got = list(client.run(worker_settings).values())
-        monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)  # the nanny sets it here
         assert got == [want]
+        assert dict(os.environ) == before
 
 
 def test_unreachable_scheduler_is_one_clear_error_and_writes_nothing(tmp_path, monkeypatch):

@@ -1,10 +1,15 @@
-"""The Dask worker plugin of a sweep: each worker pays its start-up once, before its first
-chunk (imported only where dask.distributed is installed and a cluster is used)."""
+"""The Dask pieces of a sweep: the worker plugin (each worker pays its start-up once,
+before its first chunk) and the LocalCluster that ``workers=`` starts (imported only where
+dask.distributed is installed and a cluster is used)."""
 
 from __future__ import annotations
 
+import contextlib
+import os
 import time
 
+import dask
+from distributed import Client, LocalCluster
 from distributed.diagnostics.plugin import WorkerPlugin
 
 from mixervib.study.evaluate import evaluate_cases
@@ -30,3 +35,39 @@ class StudyWarmUp(WorkerPlugin):
         except Exception:  # noqa: BLE001 - a chunk reports the same error where it belongs
             pass
         worker.mixervib_warm_up_s = time.perf_counter() - t0
+
+
+LOCAL_CLUSTER_CONFIG = {
+    # Dask's sampling profiler takes each worker's GIL every 10 ms: with two workers busy
+    # it cost their chunks 10-35 % here, and a LocalCluster has no dashboard to show it
+    "distributed.worker.profile.enabled": False,
+    # the nanny puts MALLOC_TRIM_THRESHOLD_=65536 in a worker's environment, which also
+    # fixes glibc's mmap threshold at 128 KB: every larger numpy temporary is mapped and
+    # its pages faulted in again. It made each chunk 19 % slower (0.185-0.187 s against
+    # 0.157-0.160 s, the same chunk in a plain process with and without the variable)
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+}
+"""The Dask settings of the LocalCluster that ``workers=`` starts."""
+
+
+@contextlib.contextmanager
+def local_cluster(n_workers: int, config: dict = LOCAL_CLUSTER_CONFIG):
+    """(cluster, client) of a LocalCluster of ``n_workers`` one-thread worker processes
+    with the Dask settings ``config``, as ``sweep(workers=N)`` starts it.
+
+    Dask's nanny writes its workers' variables (one BLAS thread, the hash seed) into this
+    process's own environment before it spawns them; they are taken back when the cluster
+    closes, so that processes started here later (the FE convergence study's levels) do
+    not inherit one BLAS thread where this process has two: their last digits would then
+    differ from this process's (measured: the modes by up to 9e-10, the static stresses by
+    1e-15)."""
+    saved = dict(os.environ)
+    try:
+        with dask.config.set(config), LocalCluster(
+                n_workers=n_workers, threads_per_worker=1, processes=True,
+                dashboard_address=None) as cluster, Client(cluster) as client:
+            yield cluster, client
+    finally:
+        for key in set(os.environ) - set(saved):
+            del os.environ[key]
+        os.environ.update(saved)

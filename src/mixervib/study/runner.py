@@ -268,17 +268,6 @@ def _evaluate(study: Study, out: Path, parts: Path, client, resume: bool, progre
 
 
 CONNECT_TIMEOUT_S = 30  # to reach a Dask scheduler given by address
-LOCAL_CLUSTER_CONFIG = {
-    # Dask's sampling profiler takes each worker's GIL every 10 ms: with two workers busy
-    # it cost their chunks 10-35 % here, and a LocalCluster has no dashboard to show it
-    "distributed.worker.profile.enabled": False,
-    # the nanny puts MALLOC_TRIM_THRESHOLD_=65536 in a worker's environment, which also
-    # fixes glibc's mmap threshold at 128 KB: every larger numpy temporary is mapped and
-    # its pages faulted in again. It made each chunk 19 % slower (0.185-0.187 s against
-    # 0.157-0.160 s, the same chunk in a plain process with and without the variable)
-    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
-}
-"""The Dask settings of the LocalCluster that ``workers=`` starts."""
 
 
 @contextlib.contextmanager
@@ -286,19 +275,16 @@ def _dask_client(scheduler: str, workers: int | None):
     """A Dask client: of a LocalCluster of ``workers`` processes (``scheduler`` local) or
     connected to the scheduler at that address; one clear error when it cannot be had."""
     try:
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client
     except ImportError:
         raise StudyError("the Dask executor needs dask.distributed: pip install "
                          "'mixervib[study]'") from None
-    import dask
 
     with contextlib.ExitStack() as stack:
         if scheduler == "local":
-            stack.enter_context(dask.config.set(LOCAL_CLUSTER_CONFIG))
-            cluster = stack.enter_context(LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True,
-                dashboard_address=None))
-            client = stack.enter_context(Client(cluster))
+            from mixervib.study.dask_plugin import local_cluster
+
+            _, client = stack.enter_context(local_cluster(workers))
         else:
             try:
                 client = stack.enter_context(Client(scheduler,

@@ -4,6 +4,7 @@ import os
 import subprocess
 import sys
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ import pytest
 from mixervib import simulate
 from mixervib.control.iff import IFFController, closed_loop
 from mixervib.linear import kernels
-from mixervib.linear.kernels import generated
+from mixervib.linear.kernels import generated, native
 from mixervib.linear.modal_time import _blocked_run
 from mixervib.linear.time import time_grid
 
@@ -51,12 +52,14 @@ def _random_shape(n, m, p, seed):
                                                   (7, 2, 2, True), (13, 3, 5, True)])
 def test_every_generated_form_equals_the_blocked_engine(cache, n, m, p, foh):
     pr, pi, g0, g1, out, eta0, u = _random_shape(n, m, p, seed=n)
-    module = generated._module((n, m, p, foh))
+    key = (n, m, p, foh)
+    module = generated._module(key)
     ref_y, ref_eta = np.empty((p, u.shape[1])), eta0.copy()
     _blocked_run(pr, pi, g0, g1, out, ref_eta, u, ref_y, foh=foh)
-    for name in generated.VARIANTS:
+    assert (native.NAME in generated.candidates()) == native.available()
+    for name in generated.candidates():  # the native loop too, where there is a compiler
         y, eta = np.empty_like(ref_y), eta0.copy()
-        getattr(module, name)(pr, pi, g0, g1, out, eta, u, y)
+        generated._form(module, key, name)(pr, pi, g0, g1, out, eta, u, y)
         assert np.max(np.abs(y - ref_y)) <= 1e-12 * np.abs(ref_y).max(), name
         assert np.max(np.abs(eta - ref_eta)) <= 1e-12 * np.abs(ref_eta).max(), name
 
@@ -103,7 +106,7 @@ def test_auto_compiles_in_the_background_and_the_next_process_loads_it(cache):
     assert generated.kernel_for(*key, 10**6, blocked=blocked, mode="auto") is None  # compiling
     generated.wait()
     marker = next(cache.glob("*/*.ready"))
-    assert marker.read_text().strip() in (*generated.VARIANTS, "blocked")
+    assert marker.read_text().strip() in (*generated.candidates(), "blocked")
     generated._loaded.clear()  # as a new process: the marker says the shape is ready
     run = generated.kernel_for(*key, 10**6, blocked=blocked, mode="auto")
     assert (run is None) == (marker.read_text().strip() == "blocked")
@@ -133,9 +136,12 @@ def test_a_new_interpreter_reuses_the_compiled_loop(cache):
                            text=True, check=True).stdout.split()
     second = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                             text=True, check=True).stdout.split()
-    assert first == second and first[0] in generated.VARIANTS  # the same form, chosen once
+    assert first == second and first[0] in generated.candidates()  # the same, chosen once
     module = next(cache.glob("*/modal_n4_*.py"))
-    assert list((module.parent / "__pycache__").glob(f"{module.stem}.{first[0]}-*.nbi"))
+    if first[0] == native.NAME:  # the binary built once, for this processor
+        assert native.library_path(module.parent, (4, 2, 2, True)).exists()
+    else:
+        assert list((module.parent / "__pycache__").glob(f"{module.stem}.{first[0]}-*.nbi"))
 
 
 def test_a_broken_or_unwritable_cache_never_fails_a_run(cache, monkeypatch):
@@ -145,7 +151,7 @@ def test_a_broken_or_unwritable_cache_never_fails_a_run(cache, monkeypatch):
     key = (2, 1, 1, False)
     (folder / f"{generated._module_name(key)}.ready").write_text("nonsense\n")
     run = generated.kernel_for(*key, 10**6, blocked=blocked, mode="auto")  # tuned again
-    assert run is None or run.__name__ in generated.VARIANTS
+    assert run is None or run.__name__ in generated.candidates()
     monkeypatch.setenv("MIXERVIB_CACHE_DIR", "/proc/no-such-folder")
     monkeypatch.setattr(generated, "_loaded", {})
     assert generated.kernel_for(3, 1, 1, False, 10**6, blocked=blocked, mode="auto") is None
@@ -161,3 +167,40 @@ def test_policy_and_limits(monkeypatch):
     assert generated.kernel_for(3, 1, 1, False, 10**6, mode="off") is None
     assert generated.kernel_for(60, 20, 20, True, 10**6, mode="sync") is None  # too large
     assert generated.terms(60, 20, 20, True) > generated.MAX_TERMS
+
+
+needs_cc = pytest.mark.skipif(not native.available(),
+                              reason="needs a C compiler (make installs gcc)")
+
+
+@needs_cc
+def test_the_native_loop_refuses_arrays_of_another_shape(cache):
+    run = native.load((3, 2, 1, False), generated.cache_dir())
+    pr, pi, g0, g1, out, eta, u = _random_shape(3, 2, 1, seed=1)
+    y = np.empty((1, u.shape[1]))
+    with pytest.raises(ValueError, match="shape"):
+        run(pr, pi, g0[:1], g1, out, eta, u, y)  # one input's gains short: read past the end
+    with pytest.raises(ValueError, match="float64"):
+        run(pr, pi, g0, g1, out, eta, np.asfortranarray(u), y)
+    run(pr, pi, g0, g1, out, eta, u, y)
+    assert np.all(np.isfinite(y))
+
+
+@needs_cc
+def test_a_chosen_native_loop_that_cannot_be_built_again_is_tuned_away(cache, monkeypatch):
+    key = (2, 1, 1, False)
+    generated.cache_dir().mkdir(parents=True)
+    marker = generated.cache_dir() / f"{generated._module_name(key)}.ready"
+    marker.write_text("native\n")  # chosen on a machine that had a compiler; its binary gone
+    monkeypatch.setattr(native, "c_compiler", lambda: (None, "no cc or gcc on the path"))
+    run = generated.kernel_for(*key, 10**6, blocked=partial(_blocked_run, foh=False),
+                               mode="sync")
+    assert run is None or run.__name__ in generated.VARIANTS
+    assert marker.read_text().strip() in (*generated.VARIANTS, "blocked")
+
+
+def test_the_processor_tag_names_the_binary():
+    path = native.library_path(Path("/x"), (6, 4, 4, False))
+    assert path.name.startswith("native_n6_m4_p4_zoh_") and path.name.endswith(
+        f"_{native.processor_tag()}.so")
+    assert native.library_path(Path("/x"), (6, 4, 4, True)) != path

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import shutil
 import subprocess
 import tempfile
 import zipfile
@@ -37,6 +36,7 @@ from mixervib.control.fmu_source import HEADER, c_source
 from mixervib.control.iff import IFFController, closed_loop
 from mixervib.errors import AnalysisInputError
 from mixervib.files import atomic_path
+from mixervib.toolchain import c_compiler
 
 MODEL_IDENTIFIER = "mixervib_truck"
 SUBSTEP_RADIANS = 0.05
@@ -242,12 +242,11 @@ def model_description(model: FmuModel) -> str:
 
 def compiler() -> str:
     """The C compiler the binary is built with (``CC``, else cc or gcc on the path)."""
-    named = os.environ.get("CC")
-    cc = shutil.which(named) if named else shutil.which("cc") or shutil.which("gcc")
-    if named and not cc:
-        raise AnalysisInputError(f"CC = {named!r} is not a program on this machine; "
-                                 "accepted: a C compiler's name or path (cc, gcc, clang)")
-    if not cc:
+    cc, missing = c_compiler()
+    if cc is None and os.environ.get("CC"):
+        raise AnalysisInputError(f"{missing}; accepted: a C compiler's name or path (cc, gcc, "
+                                 "clang)")
+    if cc is None:
         raise AnalysisInputError("no C compiler to build the FMU's binary (set CC, or install "
                                  "gcc: make installs it); accepted: a machine with cc or gcc")
     return cc

@@ -11,10 +11,12 @@ outputs of a step fused, in three forms:
 - ``lanes``: a loop over the modes of fixed length inside the loop over the steps, which
   the compiler turns into vector instructions;
 - ``padded``: the same over a number of modes rounded up to a multiple of 8 (AVX-512's
-  width in float64; the padding modes have zero gains).
+  width in float64; the padding modes have zero gains);
+- ``native``: the same loop in C on the compiler's four-lane vector types, built by the
+  system's C compiler where there is one (:mod:`~mixervib.linear.kernels.native`).
 
 Which is quickest depends on the shape and the processor, so the first time a shape is
-met on a machine all three are compiled and timed against the blocked engine on a
+met on a machine all of them are compiled and timed against the blocked engine on a
 synthetic record (:data:`TUNE_STEPS` steps); the winner's name is written to the shape's
 ``.ready`` file and used from then on ("blocked" if the engine won). The source goes to a
 per-user cache folder (``MIXERVIB_CACHE_DIR``, else ``$XDG_CACHE_HOME/mixervib``, else
@@ -43,9 +45,10 @@ import sys
 import threading
 from pathlib import Path
 
+from mixervib.linear.kernels import native
 from mixervib.linear.kernels._numba import njit
 
-GENERATOR_VERSION = 3
+GENERATOR_VERSION = 4
 """Part of every cached file's name: a change to the generator writes new files."""
 
 MIN_STEPS = 100_000
@@ -239,27 +242,54 @@ def _quickest(key: tuple, candidates: dict) -> str:
     return min(best, key=best.get)
 
 
-def _compile(key: tuple, blocked):
-    """The form of the loop to use for this shape, compiled (from numba's cache when it has
-    it), or None where ``blocked`` (the engine's own run) was measured quicker. The first
-    time on a machine every generated form is compiled and timed against ``blocked``; the
-    winner is written to the shape's ``.ready`` file."""
+def candidates() -> tuple[str, ...]:
+    """The forms the tuning times on this machine: :data:`VARIANTS`, and the native loop
+    (:mod:`~mixervib.linear.kernels.native`) where there is a C compiler."""
+    return VARIANTS + ((native.NAME,) if native.available() else ())
+
+
+def _form(module, key: tuple, name: str):
+    """The form ``name`` of the shape's loop, compiled (numba's from its cache, the native
+    one built where its binary is missing)."""
+    if name == native.NAME:
+        return native.load(key, cache_dir())
     import numba
 
+    v1, v2 = numba.float64[::1], numba.float64[:, ::1]
+    function = getattr(module, name)
+    function.compile((v1, v1, v2, v2, v2, v1, v2, v2))
+    return function
+
+
+def _compile(key: tuple, blocked):
+    """The form of the loop to use for this shape, compiled, or None where ``blocked`` (the
+    engine's own run) was measured quicker. The first time on a machine every form of
+    :func:`candidates` is compiled and timed against ``blocked``; the winner is written to
+    the shape's ``.ready`` file. A native loop that was chosen but can no longer be built
+    (its binary deleted, no compiler) makes the shape be tuned again without it."""
     module = _module(key)
     marker = cache_dir() / f"{_module_name(key)}.ready"
     chosen = marker.read_text().strip() if marker.exists() else ""
-    names = [chosen] if chosen in VARIANTS else [] if chosen == "blocked" else list(VARIANTS)
-    v1, v2 = numba.float64[::1], numba.float64[:, ::1]
-    for name in names:
-        getattr(module, name).compile((v1, v1, v2, v2, v2, v1, v2, v2))
-    if chosen not in (*VARIANTS, "blocked"):
-        runs = {name: getattr(module, name) for name in VARIANTS}
-        chosen = _quickest(key, {**runs, "blocked": blocked} if blocked else runs)
-        tmp = marker.with_name(f".{marker.name}.{os.getpid()}.{threading.get_ident()}.tmp")
-        tmp.write_text(chosen + "\n")
-        os.replace(tmp, marker)
-    return None if chosen == "blocked" else getattr(module, chosen)
+    if chosen == "blocked":
+        return None
+    forms = candidates()
+    if chosen in VARIANTS or chosen == native.NAME:
+        try:
+            return _form(module, key, chosen)
+        except RuntimeError:  # the native loop's binary is gone and cannot be built
+            forms = VARIANTS
+    runs = {}
+    for name in forms:
+        try:
+            runs[name] = _form(module, key, name)
+        except RuntimeError:  # the native loop does not build here: the numba forms only
+            if name != native.NAME:
+                raise
+    chosen = _quickest(key, {**runs, "blocked": blocked} if blocked else runs)
+    tmp = marker.with_name(f".{marker.name}.{os.getpid()}.{threading.get_ident()}.tmp")
+    tmp.write_text(chosen + "\n")
+    os.replace(tmp, marker)
+    return None if chosen == "blocked" else runs[chosen]
 
 
 def _ready(key: tuple) -> bool:
@@ -312,7 +342,7 @@ def kernel_for(n: int, m: int, p: int, foh: bool, steps: int, *, blocked=None,
 
 def forms() -> dict[tuple, str]:
     """The form in use for each shape this process has met: {(n, m, p, foh): name}, name
-    one of :data:`VARIANTS` or "blocked"."""
+    one of :func:`candidates` or "blocked"."""
     with _lock:
         return {key: "blocked" if f is None else f.__name__ for key, f in _loaded.items()}
 

@@ -174,3 +174,23 @@ def test_controller_validation():
         IFFController(-1.0, "total")
     with pytest.raises(AnalysisInputError, match="leak = -2"):
         IFFController(1.0, "total", -2.0)
+
+
+def test_equally_near_poles_are_paired_by_one_rule_not_by_rounding():
+    """Where a complex pair meets the real axis both real poles are equally near both
+    members of the pair, and rounding (another LAPACK build) used to decide which branch
+    was which (the golden root loci swapped two branches on 2026-12-20). Now the upper
+    branch is the right-hand one, in both directions and whatever the order of the new
+    poles; a pairing that is not a tie is not touched."""
+    from mixervib.control.rootlocus import _match
+
+    pair = np.array([-70.0 + 1e-7j, -70.0 - 1e-7j, -5.0 + 0j])
+    reals = np.array([-69.4, -77.9, -5.1])
+    for new in (reals, reals[[1, 0, 2]]):  # break-in
+        np.testing.assert_array_equal(_match(pair, new), [-69.4, -77.9, -5.1])
+    for prev in (np.array([-69.4, -70.6, -5.0]), np.array([-70.6, -69.4, -5.0])):  # away
+        got = _match(prev.astype(complex), pair)
+        right = int(np.argmax(prev[:2]))
+        assert got[right].imag > 0 and got[1 - right].imag < 0 and got[2] == -5.0
+    prev = np.array([-1.0 + 2j, -1.0 - 2j, -30.0 + 0j])  # no tie: nearest wins
+    np.testing.assert_array_equal(_match(prev, prev[[2, 1, 0]] * 1.01), prev * 1.01)

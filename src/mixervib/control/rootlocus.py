@@ -27,10 +27,25 @@ ORIGIN_TOL = 1e-6  # rad/s: a pole closer to 0 than this is "at the origin"
 GAIN_MAX_MIN = 1e-6  # rad/s: the smallest gain-max (the locus starts 1e-6 of it above 0)
 
 
+TIE_BREAK = 1e-10
+"""Relative weight of the rule that decides between equally near poles: where a complex
+pair meets the real axis (a break-in: both real poles are equally near the upper and the
+lower pole; a breakaway: the pair is equally near both real poles), the upper branch is
+the right-hand one. Without it rounding decided which branch was which, and it did
+differently with another LAPACK build. Far below any real difference of distances."""
+
+
 def _match(prev: np.ndarray, new: np.ndarray) -> np.ndarray:
-    cost = np.abs(prev[:, None] - new[None, :])
+    """``new`` reordered to follow ``prev``: the least total distance, ties broken by
+    :data:`TIE_BREAK`'s rule."""
     from scipy.optimize import linear_sum_assignment  # off the command line's import path
 
+    scale = max(1.0, float(np.abs(prev).max(initial=0.0)), float(np.abs(new).max(initial=0.0)))
+    right_prev = (prev.real - prev.real.mean()) / scale
+    right_new = (new.real - new.real.mean()) / scale
+    bias = (np.sign(prev.imag)[:, None] * right_new[None, :]
+            + right_prev[:, None] * np.sign(new.imag)[None, :])
+    cost = np.abs(prev[:, None] - new[None, :]) - TIE_BREAK * scale * bias
     _, cols = linear_sum_assignment(cost)
     return new[cols]
 

@@ -96,7 +96,7 @@ def test_modal_result_dict_contract(paper):
 
 
 def test_best_pairs_is_scipys_linear_sum_assignment():
-    """The modes' pairing (minimum-weight bipartite matching, scipy.sparse.csgraph) against
+    """The modes' pairing (our Hungarian method) against
     scipy.optimize.linear_sum_assignment on random square and rectangular scores: the same
     pairs; on tied scores (a symmetric vehicle's repeated modes) the same total."""
     from scipy.optimize import linear_sum_assignment
@@ -104,7 +104,7 @@ def test_best_pairs_is_scipys_linear_sum_assignment():
     from mixervib.linear.modal import best_pairs
 
     rng = np.random.default_rng(4)
-    for shape in [(1, 3), (3, 1), (5, 5), (8, 6), (6, 8), (12, 12)]:
+    for shape in [(1, 1), (1, 3), (3, 1), (5, 5), (8, 6), (6, 8), (12, 12), (40, 40)]:
         for _ in range(50):
             score = rng.random(shape)
             ref, got = linear_sum_assignment(-score), best_pairs(score)
@@ -116,16 +116,49 @@ def test_best_pairs_is_scipys_linear_sum_assignment():
 
 def test_modes_keeps_the_heavy_modules_off_its_path():
     """`mixervib modes` (the command line's cold start, issue 16) loads none of numba,
-    matplotlib, scipy.optimize, .signal, .stats or .integrate, control, dask or pyarrow:
-    the parser's choices come from import-free modules and each analysis imports what it
-    needs. (Its time is a `make bench` row, not asserted here.)"""
+    matplotlib, scipy (whose array-API layer alone loads numpy.f2py and numpy.testing:
+    0.2-0.3 s), control, dask or pyarrow: the parser's choices come from import-free
+    modules and each analysis imports what it needs. (Its time is a `make bench` row, not
+    asserted here.)"""
     import subprocess
     import sys
 
-    heavy = ("numba", "matplotlib", "scipy.optimize", "scipy.signal", "scipy.stats",
-             "scipy.integrate", "control", "dask", "pyarrow")
+    heavy = ("numba", "matplotlib", "scipy", "control", "dask", "pyarrow")
     script = ("import sys\nfrom mixervib.cli import main\nmain(['modes'])\n"
               f"print(sorted(m for m in {heavy!r} if m in sys.modules), file=sys.stderr)")
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          check=True)
     assert run.stderr.strip().splitlines()[-1] == "[]"
+
+
+def test_the_generalised_eigenproblem_without_scipy_is_scipys():
+    """The modes' K phi = lambda M phi by M's Cholesky factor and numpy's eigh against
+    scipy.linalg.eigh(K, M) (LAPACK's sygvd) on random SPD pairs and on every shipped
+    vehicle: the same eigenvalues to 1e-13 and M-orthonormal shapes spanning the same
+    lines."""
+    from scipy.linalg import eigh
+
+    import mixervib as mv
+    from mixervib.linear.modal import generalized_eigh
+    from mixervib.vehicles import load_vehicle
+
+    rng = np.random.default_rng(7)
+    pairs = []
+    for n in (1, 2, 6, 17, 40):
+        a, b = rng.normal(size=(n, n)), rng.normal(size=(n, n))
+        pairs.append((a @ a.T, b @ b.T + n * np.eye(n)))
+    for name in ("mixer-6x4", "mixer-8x4", "mixer-6x4-3d"):
+        so = load_vehicle(name).model
+        pairs.append((so.K, so.M))
+    so = mv.HalfCar("paper").model
+    pairs.append((so.K, so.M))
+    for K, M in pairs:
+        lam, phi = generalized_eigh(K, M)
+        ref, ref_phi = eigh(K, M)
+        assert np.max(np.abs(lam - ref)) <= 1e-13 * np.abs(ref).max()
+        assert np.allclose(phi.T @ M @ phi, np.eye(K.shape[0]), atol=1e-12)
+        assert np.allclose(K @ phi, M @ phi * lam, atol=1e-10 * np.abs(K).max())
+        dots = np.abs(np.sum(phi * (M @ ref_phi), axis=0))  # |cos| in M's inner product
+        distinct = np.diff(ref, prepend=-np.inf, append=np.inf)
+        isolated = np.minimum(distinct[:-1], distinct[1:]) > 1e-6 * np.abs(ref).max()
+        assert np.allclose(dots[isolated], 1.0, atol=1e-9)

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import linalg
 
 from mixervib.display import Result, esc, fmt
 from mixervib.errors import lookup
@@ -16,17 +15,64 @@ from mixervib.plotting.modes import mode_shapes
 
 def best_pairs(score: np.ndarray):
     """(rows, columns) pairing each row with a column (or each column with a row, whichever
-    are fewer) for the largest total ``score``: scipy's minimum-weight full bipartite
-    matching on weights max - score + 1 (all positive, so every pair is an edge). The same
-    optimum as ``scipy.optimize.linear_sum_assignment(-score)`` (tested) without importing
-    scipy.optimize (a quarter of ``mixervib modes``' start)."""
-    from scipy.sparse import csr_matrix
-    from scipy.sparse.csgraph import min_weight_full_bipartite_matching
+    are fewer) for the largest total ``score``, sorted by row: the Hungarian method with
+    potentials (O(n^2 m), a few milliseconds for a vehicle's 40 modes). The same optimum as
+    ``scipy.optimize.linear_sum_assignment(-score)`` (tested), without importing scipy:
+    ``mixervib modes`` starts without it (issue 16's cold start)."""
+    score = np.asarray(score, dtype=float)
+    if score.shape[0] > score.shape[1]:
+        cols, rows = best_pairs(score.T)
+        order = np.argsort(rows)
+        return rows[order], cols[order]
+    col_of = _min_cost_assignment(score.max() - score)
+    return np.arange(score.shape[0]), col_of
 
-    weight = csr_matrix(score.max() - score + 1.0)
-    rows, cols = min_weight_full_bipartite_matching(weight)
-    order = np.argsort(rows)
-    return rows[order], cols[order]
+
+def _min_cost_assignment(cost: np.ndarray) -> np.ndarray:
+    """The column of each row (rows <= columns) of the least total ``cost``: shortest
+    augmenting paths with row and column potentials, one row added at a time."""
+    n, m = cost.shape
+    u, v = np.zeros(n + 1), np.zeros(m + 1)
+    owner = np.zeros(m + 1, dtype=int)  # the row (from 1) of each column (from 1), 0: free
+    way = np.zeros(m + 1, dtype=int)
+    for i in range(1, n + 1):
+        owner[0], j0 = i, 0
+        dist = np.full(m + 1, np.inf)
+        used = np.zeros(m + 1, dtype=bool)
+        while owner[j0] != 0:
+            used[j0] = True
+            free = ~used[1:]
+            reduced = cost[owner[j0] - 1] - u[owner[j0]] - v[1:]
+            better = free & (reduced < dist[1:])
+            dist[1:][better] = reduced[better]
+            way[1:][better] = j0
+            j1 = int(np.argmin(np.where(free, dist[1:], np.inf))) + 1
+            delta = dist[j1]
+            done = np.flatnonzero(used)
+            u[owner[done]] += delta
+            v[done] -= delta
+            dist[1:][free] -= delta
+            j0 = j1
+        while j0:  # flip the augmenting path
+            j1 = way[j0]
+            owner[j0] = owner[j1]
+            j0 = j1
+    col_of = np.empty(n, dtype=int)
+    taken = np.flatnonzero(owner[1:])
+    col_of[owner[1:][taken] - 1] = taken
+    return col_of
+
+
+def generalized_eigh(K: np.ndarray, M: np.ndarray):
+    """Eigenvalues (ascending) and M-orthonormal eigenvectors of K phi = lambda M phi, K
+    symmetric, M symmetric positive definite: reduced to a standard problem by M's
+    Cholesky factor L (L^-1 K L^-T, as LAPACK's sygvd does) and numpy's eigh, so that the
+    modes need no scipy (the same values as ``scipy.linalg.eigh(K, M)`` to 1e-13, tested)."""
+    L = np.linalg.cholesky(M)
+    Linv = np.linalg.solve(L, np.eye(L.shape[0]))
+    A = Linv @ K @ Linv.T
+    lam, y = np.linalg.eigh(0.5 * (A + A.T))
+    return lam, Linv.T @ y
 
 
 def mac(phi_a, phi_b) -> np.ndarray:
@@ -195,7 +241,7 @@ def modes(system) -> ModalResult:
     """
     so = _second_order(system)
     M, C, K = so.M, so.C, so.K
-    lam, phi = linalg.eigh(K, M)
+    lam, phi = generalized_eigh(K, M)
     omega = np.sqrt(np.clip(lam, 0.0, None))
     for r in range(phi.shape[1]):
         if phi[np.argmax(np.abs(phi[:, r])), r] < 0:
@@ -204,7 +250,7 @@ def modes(system) -> ModalResult:
     kinetic = phi * (M @ phi)
     energy = kinetic / kinetic.sum(axis=0)
 
-    ev, vec = linalg.eig(state_matrix(M, C, K))
+    ev, vec = np.linalg.eig(state_matrix(M, C, K))
     disp = vec[:n] / np.linalg.norm(vec[:n], axis=0)
     poles = np.zeros(n, dtype=complex)
     wn_d = np.zeros(n)

@@ -21,7 +21,7 @@ fem-libs:
 	  else echo "gmsh needs: $$missing (install them with your package manager)"; fi; \
 	fi
 
-# `mixervib fmu` builds the FMU's binary with the system's C compiler: Debian's gcc where
+# `mixervib fmu` and the native time-response loop build with the system's C compiler: Debian's gcc where
 # there is none (the FMU tests skip, saying why, where it cannot be installed)
 cc:
 	@command -v cc >/dev/null 2>&1 || command -v gcc >/dev/null 2>&1 || \

@@ -204,3 +204,17 @@ def test_the_processor_tag_names_the_binary():
     assert path.name.startswith("native_n6_m4_p4_zoh_") and path.name.endswith(
         f"_{native.processor_tag()}.so")
     assert native.library_path(Path("/x"), (6, 4, 4, True)) != path
+
+
+@needs_cc
+def test_a_native_binary_cut_short_is_built_again(cache):
+    key = (2, 1, 1, True)
+    path = native.library_path(generated.cache_dir(), key)
+    path.parent.mkdir(parents=True)
+    path.write_bytes(b"\x7fELF not a whole library")
+    run = native.load(key, generated.cache_dir())
+    pr, pi, g0, g1, out, eta, u = _random_shape(*key[:3], seed=2)
+    ref_y, ref_eta, y = np.empty((1, u.shape[1])), eta.copy(), np.empty((1, u.shape[1]))
+    _blocked_run(pr, pi, g0, g1, out, ref_eta, u, ref_y, foh=True)
+    run(pr, pi, g0, g1, out, eta, u, y)
+    assert np.max(np.abs(y - ref_y)) <= 1e-12 * np.abs(ref_y).max()

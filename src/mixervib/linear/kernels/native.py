@@ -152,6 +152,8 @@ def build(key: tuple, path: Path) -> Path:
         if proc.returncode != 0:
             raise RuntimeError(f"the native loop did not compile: {proc.stderr.strip()[:400]}")
         os.replace(tmp, path)
+    except OSError as err:  # the compiler cannot run, the folder cannot be written
+        raise RuntimeError(f"the native loop cannot be built: {err}") from err
     finally:
         for f in (src, tmp):
             f.unlink(missing_ok=True)
@@ -188,5 +190,15 @@ class NativeRun:
 
 
 def load(key: tuple, folder: Path) -> NativeRun:
-    """The shape's native loop, built first where its binary is not in ``folder``."""
-    return NativeRun(build(key, library_path(folder, key)), key)
+    """The shape's native loop, built first where its binary is not in ``folder``; a
+    binary that does not load (cut short, say) is built again, once. Raises RuntimeError
+    where it cannot be built or loaded."""
+    path = library_path(folder, key)
+    try:
+        return NativeRun(build(key, path), key)
+    except OSError:  # not a loadable binary: built again
+        path.unlink(missing_ok=True)
+    try:
+        return NativeRun(build(key, path), key)
+    except OSError as err:
+        raise RuntimeError(f"the native loop does not load: {err}") from err

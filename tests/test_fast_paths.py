@@ -301,7 +301,10 @@ def test_compiled_symmetric_eigenvalues_equal_lapack():
     smallest = 1.0 / np.linalg.eigvalsh(S_inv)[:, -1]
     np.testing.assert_allclose(lam[:, 0], smallest, rtol=1e-12)
     lapack_smallest = np.linalg.eigvalsh(K * d[:, :, None] * d[:, None, :])[:, 0]
-    assert np.max(np.abs(lapack_smallest / smallest - 1)) > 1e-9  # LAPACK's is not
+    # LAPACK's is not: this asked for more than 1e-9 until a fresh install (numpy 2.4.6's
+    # OpenBLAS, 2026-12-20) gave 9.2e-10; that is LAPACK's rounding, so the bound now says
+    # only "well outside the 1e-12 that ours meets"
+    assert np.max(np.abs(lapack_smallest / smallest - 1)) > 1e-11
     K, d = _symmetric_cases(rng)[2]
     lam6 = np.empty(d.shape)
     ok6 = np.empty(d.shape[0], dtype=np.bool_)

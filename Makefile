@@ -51,7 +51,7 @@ browser:
 test: $(VENV)/.installed-test browser
 	$(PY) -m ruff check .
 	$(VENV)/bin/lint-imports
-	MPLBACKEND=Agg $(PY) -m pytest -q
+	MPLBACKEND=Agg $(PY) -m pytest -q --durations=15
 
 bench: $(VENV)/.installed-test
 	MPLBACKEND=Agg $(PY) benchmarks/run.py --out $(OUT)/bench.json

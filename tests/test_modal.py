@@ -109,6 +109,9 @@ def test_best_pairs_is_scipys_linear_sum_assignment():
             score = rng.random(shape)
             ref, got = linear_sum_assignment(-score), best_pairs(score)
             assert np.array_equal(ref[0], got[0]) and np.array_equal(ref[1], got[1])
+    for bad in (np.zeros((0, 3)), np.array([[0.5, np.nan]])):  # never a loop on garbage
+        with pytest.raises(ValueError, match="finite, non-empty"):
+            best_pairs(bad)
     tied = np.kron(np.eye(3), np.ones((2, 2))) * 0.9 + 0.05
     ref, got = linear_sum_assignment(-tied), best_pairs(tied)
     assert tied[got].sum() == pytest.approx(tied[ref].sum(), rel=1e-15)

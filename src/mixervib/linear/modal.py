@@ -20,6 +20,8 @@ def best_pairs(score: np.ndarray):
     ``scipy.optimize.linear_sum_assignment(-score)`` (tested), without importing scipy:
     ``mixervib modes`` starts without it (issue 16's cold start)."""
     score = np.asarray(score, dtype=float)
+    if score.size == 0 or not np.all(np.isfinite(score)):
+        raise ValueError(f"best_pairs needs a finite, non-empty score; got shape {score.shape}")
     if score.shape[0] > score.shape[1]:
         cols, rows = best_pairs(score.T)
         order = np.argsort(rows)

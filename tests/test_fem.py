@@ -446,3 +446,33 @@ def test_the_preconditioned_iteration_gives_up_on_an_indefinite_matrix():
     spd = sparse.diags([1.0, 2.0, 4.0]).tocsr()
     x = _preconditioned_cg(spd, np.array([1.0, 2.0, 4.0]), lambda v: v / spd.diagonal())
     np.testing.assert_array_equal(x, [1.0, 1.0, 1.0])
+
+
+def test_modes_with_rigid_body_modes_are_solved_again_until_their_residuals_are_small(
+        monkeypatch):
+    """A free body (six rigid-body modes): the factor of K + M at the shift of -1 (rad/s)^2
+    has a condition number of lambda_max, its elastic modes come out of Lanczos with
+    residuals far above rounding (FV52's were 1e-4 and 2.9e-6 off), and solve_modes solves
+    again at half the lowest elastic eigenvalue: residuals below 1e-9, the same modes as a
+    large shift gives, and the first pass's factor kept, the second one's freed."""
+    from mixervib.fem import elasticity, solver
+
+    a = elasticity.assemble(_steel_cube(2), 2)
+    none = np.zeros(0, dtype=int)
+    made = []
+    real = solver.Factor
+    monkeypatch.setattr(solver, "Factor", lambda A: made.append(real(A)) or made[-1])
+    omega, shapes = elasticity.solve_modes(a, none, n=10)
+    assert len(made) == 2  # the first pass's factor (kept on the assembly) and the second's
+    if made[1].solver == "pardiso":
+        assert made[1]._pardiso is None  # freed at once
+    lam = omega**2
+    elastic = lam > 1e-6 * lam.max()
+    assert np.count_nonzero(~elastic) == 6
+    res = elasticity._residuals(a.K, a.M, lam, shapes)[elastic]
+    assert res.max() < 1e-9
+    free, Kf, Mf, factor = elasticity.constrained(a, none, -0.5 * lam[elastic].min())
+    ref, _ = elasticity._lanczos(Kf, Mf, factor, -0.5 * lam[elastic].min(), 10)
+    assert np.max(np.abs(lam[elastic] / ref[elastic] - 1)) < 1e-9
+    first = elasticity._lanczos(*elasticity.constrained(a, none)[1:], elasticity.MODAL_SHIFT, 10)
+    assert elasticity._residuals(a.K, a.M, *first)[elastic].max() > 1e-6  # why it is needed

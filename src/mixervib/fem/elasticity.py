@@ -212,15 +212,55 @@ def solve_modes(a: Assembled, fixed: np.ndarray, n: int = 10, shift: float = MOD
     used at every Lanczos step. The Lanczos start vector is seeded, so that the same model
     gives the same modes to the last digit (ARPACK's own random start moved them by up to
     1e-9 from run to run).
+
+    Where a mode's residual ||K phi - omega^2 M phi|| / ||K phi|| passes
+    :data:`MODAL_RESIDUAL_LIMIT` the modes are solved again with the shift at half the
+    lowest elastic eigenvalue, on a factor of their own: with rigid-body modes the factor
+    at the small shift has a condition number of lambda_max / |shift| (1e11 for NAFEMS
+    FV52, whose bending modes then had residuals of 1e-4 and were off by up to 2.9e-6;
+    after the second solve 1e-12, docs/performance.md).
     """
-    from scipy.sparse.linalg import LinearOperator, eigsh
+    from mixervib.fem.solver import Factor
 
     free, Kf, Mf, factor = constrained(a, fixed, shift)
+    lam, vec = _lanczos(Kf, Mf, factor, shift, n)
+    elastic = lam > RIGID_FRACTION * np.abs(lam).max()
+    if elastic.any() and _residuals(Kf, Mf, lam, vec)[elastic].max() > MODAL_RESIDUAL_LIMIT:
+        second = -0.5 * float(lam[elastic].min())
+        refined = Factor((Kf - second * Mf).tocsr())
+        try:
+            lam, vec = _lanczos(Kf, Mf, refined, second, n)
+        finally:
+            refined.free()
+    shapes = np.zeros((a.K.shape[0], n))
+    shapes[free] = vec
+    return np.sqrt(np.clip(lam, 0, None)), shapes
+
+
+MODAL_RESIDUAL_LIMIT = 1e-6
+"""A mode's relative residual above which :func:`solve_modes` solves again (the supported
+FE truck's modes: 2e-10 to 1.3e-7 at any shift from -1 to -100, which agree to 3e-9)."""
+RIGID_FRACTION = 1e-6
+"""Eigenvalues below this fraction of the largest one found are rigid-body modes (zero up to
+the solve's rounding), not the lowest elastic one that sets the second shift."""
+
+
+def _lanczos(Kf, Mf, factor, shift: float, n: int):
+    """The ``n`` eigenpairs of (K_ff, M_ff) nearest ``shift``, ascending, by shift-invert
+    Lanczos on ``factor`` (of K_ff - shift M_ff) from the seeded start vector."""
+    from scipy.sparse.linalg import LinearOperator, eigsh
+
     op = LinearOperator(Kf.shape, matvec=factor.solve, dtype=float)
     v0 = np.random.default_rng(0).standard_normal(Kf.shape[0])
     lam, vec = eigsh(Kf, k=n, M=Mf, sigma=shift, which="LM", v0=v0, OPinv=op)
     order = np.argsort(lam)
-    lam, vec = lam[order], vec[:, order]
-    shapes = np.zeros((a.K.shape[0], n))
-    shapes[free] = vec
-    return np.sqrt(np.clip(lam, 0, None)), shapes
+    return lam[order], vec[:, order]
+
+
+def _residuals(Kf, Mf, lam, vec) -> np.ndarray:
+    """||K phi - lambda M phi|| / ||K phi|| of each mode (meaningless for a rigid-body mode,
+    whose K phi is rounding: the caller leaves those out)."""
+    K_phi, M_phi = Kf @ vec, Mf @ vec
+    num = np.linalg.norm(K_phi - M_phi * lam, axis=0)
+    den = np.linalg.norm(K_phi, axis=0)
+    return np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)

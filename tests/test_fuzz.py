@@ -49,7 +49,10 @@ HEAVY = ["mixervib.report.write_report", "mixervib.demo.run_demo",
          "mixervib.verification.run_verification", "mixervib.fem.truck.truck_mesh",
          "mixervib.fem.elasticity.assemble", "mixervib.study.runner.sweep",
          "mixervib.study.optimise.optimise", "mixervib.study.report._figures",
-         "mixervib.paper.calibrate.calibrate_paper"]
+         "mixervib.paper.calibrate.calibrate_paper",
+         # after lqr_bound has checked the speed, the road class and the leg: its spectra
+         # and Riccati solves took 95 s of the suite's fuzz (1-5 s a valid case)
+         "mixervib.comfort.lqr._spectral"]
 LIMITS = {"mixervib.linear.time.MAX_STEPS": 50_000,
           "mixervib.vehicles.nonlinear.NONLINEAR_MAX_STEPS": 20_000,
           "mixervib.excitation.road.MAX_SAMPLES": 50_000}

@@ -218,3 +218,13 @@ def test_a_native_binary_cut_short_is_built_again(cache):
     _blocked_run(pr, pi, g0, g1, out, ref_eta, u, ref_y, foh=True)
     run(pr, pi, g0, g1, out, eta, u, y)
     assert np.max(np.abs(y - ref_y)) <= 1e-12 * np.abs(ref_y).max()
+
+
+def test_a_compiler_that_fails_leaves_nothing_behind(cache, monkeypatch):
+    """CC names a program that fails: a RuntimeError (the numba forms are then tuned), and
+    neither a binary nor a temporary file in the cache folder."""
+    monkeypatch.setenv("CC", "false")
+    folder = generated.cache_dir()
+    with pytest.raises(RuntimeError, match="did not compile"):
+        native.load((2, 1, 1, False), folder)
+    assert not folder.exists() or list(folder.iterdir()) == []

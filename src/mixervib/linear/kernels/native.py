@@ -21,15 +21,15 @@ from __future__ import annotations
 import ctypes
 import functools
 import hashlib
-import os
 import platform
 import subprocess
 import sys
-import threading
+import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from mixervib.files import atomic_path
 from mixervib.toolchain import c_compiler
 
 NAME = "native"
@@ -135,28 +135,25 @@ def library_path(folder: Path, key: tuple) -> Path:
 
 
 def build(key: tuple, path: Path) -> Path:
-    """Compile the shape's source to ``path`` (atomically: another process never loads
-    half a binary), unless it is there. Raises RuntimeError where it does not compile."""
+    """Compile the shape's source to ``path`` (atomically, :func:`mixervib.files.atomic_path`:
+    another process never loads half a binary), unless it is there. Raises RuntimeError
+    where it does not compile."""
     if path.exists():
         return path
     cc, missing = c_compiler()
     if cc is None:
         raise RuntimeError(f"the native loop cannot be built: {missing}")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tag = f"{os.getpid()}.{threading.get_ident()}"
-    src, tmp = path.with_name(f".{path.stem}.{tag}.c"), path.with_name(f".{path.stem}.{tag}.so")
     try:
-        src.write_text(source(*key))
-        proc = subprocess.run([cc, *flags(), "-o", str(tmp), str(src)], capture_output=True,
-                              text=True)
-        if proc.returncode != 0:
-            raise RuntimeError(f"the native loop did not compile: {proc.stderr.strip()[:400]}")
-        os.replace(tmp, path)
+        with atomic_path(path) as target, tempfile.TemporaryDirectory() as folder:
+            src = Path(folder) / f"{path.stem}.c"
+            src.write_text(source(*key))
+            proc = subprocess.run([cc, *flags(), "-o", target, str(src)], capture_output=True,
+                                  text=True)
+            if proc.returncode != 0:
+                raise RuntimeError("the native loop did not compile: "
+                                   f"{proc.stderr.strip()[:400]}")
     except OSError as err:  # the compiler cannot run, the folder cannot be written
         raise RuntimeError(f"the native loop cannot be built: {err}") from err
-    finally:
-        for f in (src, tmp):
-            f.unlink(missing_ok=True)
     return path
 
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from mixervib.errors import AnalysisInputError
 from mixervib.linear import kernels
-from mixervib.linear.engine import first_order
+from mixervib.linear.engine import first_order, mass_reduced
 from mixervib.linear.residues import Residues
 
 JACOBI_TOL = np.finfo(float).eps  # |s_pq| <= eps sqrt(|s_pp s_qq|): relative accuracy
@@ -71,9 +71,7 @@ def batched_modes(M: np.ndarray, K: np.ndarray) -> np.ndarray:
     if np.abs(M).sum() == np.abs(m_diag).sum():  # diagonal M (the half-car's)
         S, d = K, 1.0 / np.sqrt(m_diag)  # the kernel scales K by d on the fly
     else:
-        L = np.linalg.cholesky(M)
-        Linv = np.linalg.inv(L)
-        S, d = Linv @ K @ np.swapaxes(Linv, 1, 2), np.ones(m_diag.shape)
+        S, d = mass_reduced(K, M)[0], np.ones(m_diag.shape)
     lam = _symmetric_eigvals(S, d)
     return np.sqrt(np.clip(lam, 0.0, None))
 

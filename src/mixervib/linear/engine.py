@@ -43,6 +43,15 @@ def state_matrix(M, C, K, Minv=None) -> np.ndarray:
     return A
 
 
+def mass_reduced(K, M) -> tuple[np.ndarray, np.ndarray]:
+    """(S, L^-1) with M = L L' (Cholesky) and S = L^-1 K L^-T, for (..., n, n) arrays: the
+    symmetric standard problem S y = lambda y whose eigenvalues are those of
+    K phi = lambda M phi, with phi = L^-T y M-orthonormal (LAPACK's sygvd reduces the same
+    way). The modes of one system and of a stack of variants both use it."""
+    Linv = np.linalg.inv(np.linalg.cholesky(M))
+    return Linv @ K @ np.swapaxes(Linv, -1, -2), Linv
+
+
 def first_order(M, C, K, F0, F1=None, Yq=None, Yv=None, Ya=None, Y0=None,
                 Y1=None) -> FirstOrder:
     """The first-order form of a (stack of) second-order model(s).

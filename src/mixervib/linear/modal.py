@@ -8,7 +8,7 @@ import numpy as np
 
 from mixervib.display import Result, esc, fmt
 from mixervib.errors import lookup
-from mixervib.linear.engine import state_matrix
+from mixervib.linear.engine import mass_reduced, state_matrix
 from mixervib.lumped.assembly import SecondOrderModel
 from mixervib.plotting.modes import mode_shapes
 
@@ -67,13 +67,11 @@ def _min_cost_assignment(cost: np.ndarray) -> np.ndarray:
 
 def generalized_eigh(K: np.ndarray, M: np.ndarray):
     """Eigenvalues (ascending) and M-orthonormal eigenvectors of K phi = lambda M phi, K
-    symmetric, M symmetric positive definite: reduced to a standard problem by M's
-    Cholesky factor L (L^-1 K L^-T, as LAPACK's sygvd does) and numpy's eigh, so that the
-    modes need no scipy (the same values as ``scipy.linalg.eigh(K, M)`` to 1e-13, tested)."""
-    L = np.linalg.cholesky(M)
-    Linv = np.linalg.solve(L, np.eye(L.shape[0]))
-    A = Linv @ K @ Linv.T
-    lam, y = np.linalg.eigh(0.5 * (A + A.T))
+    symmetric, M symmetric positive definite: the standard problem of
+    :func:`~mixervib.linear.engine.mass_reduced` by numpy's eigh, so that the modes need no
+    scipy (the same values as ``scipy.linalg.eigh(K, M)`` to 1e-13, tested)."""
+    S, Linv = mass_reduced(K, M)
+    lam, y = np.linalg.eigh(0.5 * (S + S.T))
     return lam, Linv.T @ y
 
 

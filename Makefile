@@ -3,6 +3,8 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 OUT ?= out
+# the test suite's processes (pytest-xdist; a test file to each, so its fixtures are made once)
+TEST_WORKERS ?= 2
 
 .PHONY: demo test bench lint clean browser fem-libs cc
 
@@ -51,7 +53,7 @@ browser:
 test: $(VENV)/.installed-test browser
 	$(PY) -m ruff check .
 	$(VENV)/bin/lint-imports
-	MPLBACKEND=Agg $(PY) -m pytest -q --durations=15
+	MPLBACKEND=Agg $(PY) -m pytest -q --durations=15 -n $(TEST_WORKERS) --dist loadfile
 
 bench: $(VENV)/.installed-test
 	MPLBACKEND=Agg $(PY) benchmarks/run.py --out $(OUT)/bench.json

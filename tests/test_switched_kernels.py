@@ -78,6 +78,57 @@ def test_a_modes_form_solves_it_as_the_exponential_does():
         assert np.allclose(form.state(x, wa, wb, h, tau), ref, rtol=0, atol=1e-13), tau
 
 
+@pytest.mark.parametrize("h", [1e-3, 3.7e-4, 0.05])
+def test_a_modes_step_from_its_form_equals_the_exponentials(h):
+    """The whole step's matrices from the form (its modes' hold gains, the slow block's
+    phi-functions) against the block exponential of the first-order hold, on the mode
+    with every kind of slow part: equal to rounding (measured 7e-15)."""
+    from mixervib.linear.switched_modes import foh, switched_form
+
+    A, Bw = _drifting_system()
+    ours, ref = switched_form(A, Bw).step(h), foh(A, Bw, h)
+    for a, b in zip(ours, ref, strict=True):
+        assert np.abs(a - b).max() <= 1e-13 * np.abs(b).max()
+
+
+def test_modes_met_in_passing_step_by_their_form(monkeypatch):
+    """On the run where every element acts, the quiet steps of the modes met in passing
+    come from their forms (the exponential only for the first mode and the settled ones:
+    a handful), and the run equals the one where every step is the exponential's: the
+    same events to 1e-10 s and the outputs to 1e-9 of their range (measured 1.1e-11 s and
+    2.3e-10)."""
+    from mixervib.linear import switched_modes
+
+    calls = []
+    real_foh = switched_modes.foh
+    monkeypatch.setattr(switched_modes, "foh", lambda *a: calls.append(1) or real_foh(*a))
+    formed = _run()
+    assert 0 < len(calls) < 10
+    monkeypatch.setattr(switched_modes.Modes, "_step",
+                        lambda self, mode, h: real_foh(*self.matrices(mode), h))
+    _same_run(formed, _run(), 1e-10, 1e-9)
+
+
+def test_a_mode_that_settles_is_stepped_by_the_exponential():
+    """A mode's step is its form's until it has taken EXACT_AFTER quiet steps, then the
+    exponential's (made again at that count); the first mode's always is."""
+    from mixervib.linear import switched_modes
+    A, Bw = _drifting_system()
+    modes = switched_modes.Modes(A, Bw, [], A.shape[0])
+    assert modes.initial == ()
+    exact = switched_modes.foh(A, Bw, 1e-3)
+    assert all(np.array_equal(a, b) for a, b in zip(modes.step((), 1e-3), exact, strict=True))
+    other = (1,)  # a mode that is not the first: its form's matrices, then the exponential's
+    modes.matrices = lambda mode: (A, Bw)
+    before = modes.step(other, 1e-3)
+    assert not all(np.array_equal(a, b) for a, b in zip(before, exact, strict=True))
+    modes.settle(other, 1e-3, switched_modes.EXACT_AFTER - 1)
+    assert modes.step(other, 1e-3) is before
+    modes.settle(other, 1e-3, 1)
+    assert all(np.array_equal(a, b) for a, b in zip(modes.step(other, 1e-3), exact,
+                                                    strict=True))
+
+
 @pytest.mark.parametrize("kernel", ["compiled", "numpy"])
 def test_the_event_search_finds_a_drifting_bodys_crossing(kernel):
     """A guard on the free body's position (it rises at 1 m/s against -9.81 m/s^2): the

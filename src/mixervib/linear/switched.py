@@ -69,7 +69,7 @@ def simulate_switched(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
     first-order hold). A ``fixed`` element never changes."""
     n_x, N = A.shape[0], u.shape[1]
     modes = Modes(A, Bw, elements, n_x)
-    mode = tuple(getattr(e, "initial", 0) for e in elements)
+    mode = modes.initial
     x = np.array(x0, dtype=float)
     X = np.empty((n_x, N))  # the states at each sample, and the mode there
     X[:, 0] = x
@@ -82,7 +82,7 @@ def simulate_switched(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
         phi, g0, g1 = modes.step(mode, dt)  # the quiet steps, compiled where it can be
         stop = kernels.quiet_steps(phi, g0, g1, x, u, dt, k, *modes.guards(mode), X)
         regimes[:, k:stop] = np.array(mode)[:, None]
-        k = stop
+        quiet, steps, k = mode, stop - k, stop
         if k >= N:
             break
         slope = (u[:, k] - u[:, k - 1]) / dt  # a step with an event: located in Python
@@ -91,6 +91,7 @@ def simulate_switched(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
         x, mode = _advance(modes, mode, x, wa, wb, dt, (k - 1) * dt, events, grazings)
         X[:, k] = x
         regimes[:, k] = mode
+        modes.settle(quiet, dt, steps)
         k += 1
     zs = np.vstack([X, u, u_dot, np.ones((1, N))])
     out = _outputs(C, Dw, elements, zs, regimes, dt, events)

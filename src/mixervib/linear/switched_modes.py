@@ -22,11 +22,12 @@ import numpy as np
 from scipy.linalg import expm, lapack
 
 from mixervib.linear import kernels
-from mixervib.linear.kernels.events import slow_series
+from mixervib.linear.kernels.events import slow_phis, slow_series
 from mixervib.linear.kernels.switched import guard_values
 from mixervib.linear.modal_time import hold_coefficients
 
 MODAL_COND_LIMIT = 1e6  # a mode's eigenvectors below this: its part-steps in modal form
+EXACT_AFTER = 1000  # quiet steps in a mode before its step is the matrix exponential's
 CACHE_MODES = 2048  # modes kept: form, step and guards, about 60 kB for mixer-6x4 (120 MB)
 CACHE_ENTRIES = 3 * CACHE_MODES
 
@@ -53,6 +54,23 @@ class SwitchedForm:
         eta = e * (self.Vinv @ x) + c0 * (self.VB @ wa) + c1 * (self.VB @ ((wb - wa) * (tau / h)))
         xi = slow_series(self.T0, self.Winv @ x, self.WB @ wa, self.WB @ ((wb - wa) / h), tau)
         return (self.V @ eta).real + self.W @ xi
+
+    def step(self, h: float):
+        """(Phi, G0, G1) of the whole step, x(h) = Phi x + G0 wa + G1 wb: :meth:`state` at
+        tau = h written as matrices (the slow block's series run on matrices: it is linear
+        in x, wa and the slope)."""
+        e, c0, c1 = hold_coefficients(self.ev, h)
+        V = self.V
+        phi = (V @ (e[:, None] * self.Vinv)).real
+        g1 = (V @ (c1[:, None] * self.VB)).real
+        g0 = (V @ ((c0 - c1)[:, None] * self.VB)).real
+        if self.T0.shape[0]:  # the slow block's phi-functions (kernels.events.slow_phis)
+            e0, f0, s0 = slow_phis(self.T0, h)
+            ramp = self.W @ ((h * s0) @ self.WB)
+            phi += self.W @ (e0 @ self.Winv)
+            g0 += self.W @ ((h * f0) @ self.WB) - ramp
+            g1 += ramp
+        return phi, g0, g1
 
 
 def switched_form(A, Bw, cond_limit: float = MODAL_COND_LIMIT) -> SwitchedForm | None:
@@ -117,8 +135,10 @@ class Modes:
 
     def __init__(self, A, Bw, elements, n_x):
         self.A, self.Bw, self.elements, self.n_x = A, Bw, elements, n_x
+        self.initial = tuple(getattr(e, "initial", 0) for e in elements)  # every first regime
         self._cache = OrderedDict()
         self._terms = {}
+        self._steps = {}  # quiet steps taken in each mode so far
 
     def crossed(self, mode, z) -> list[int]:
         """The elements whose switching function is negative at z (they change in the
@@ -218,12 +238,29 @@ class Modes:
         return self._terms[key]
 
     def step(self, mode, h: float):
-        """(Phi, G0, G1) of the exact first-order-hold step of length h in ``mode``, by the
-        matrix exponential: the quiet steps repeat it thousands of times, and built from
-        the modal form instead (1.6x quicker) the linear limit drifted from the linear
-        engine's to 1.2e-9 of the seat's acceleration, against 1.2e-10 by the exponential
-        (4.9e-10 with only Phi by the exponential)."""
-        return self._cached((mode, h), lambda: foh(*self.matrices(mode), h))
+        """(Phi, G0, G1) of the exact first-order-hold step of length h in ``mode``. A
+        mode met in passing (on a rough road every element acting meets about seventy a
+        second, most for a few steps) takes them from its modal form, which its event
+        search needs anyway (:meth:`SwitchedForm.step`: equal to the exponential's to
+        rounding, at about a tenth of its cost). The first mode, a mode without a form and
+        one that has taken :data:`EXACT_AFTER` quiet steps take them from the matrix
+        exponential: those steps are repeated thousands of times, and built from the modal
+        form the linear limit drifted from the linear engine's to 1.2e-9 of the seat's
+        acceleration, against 1.2e-10 by the exponential."""
+        return self._cached((mode, h), lambda: self._step(mode, h))
+
+    def _step(self, mode, h: float):
+        settled = mode == self.initial or self._steps.get(mode, 0) >= EXACT_AFTER
+        form = None if settled else self.form(mode)
+        return foh(*self.matrices(mode), h) if form is None else form.step(h)
+
+    def settle(self, mode, h: float, steps: int) -> None:
+        """Count ``steps`` quiet steps of length h taken in ``mode``; at the count's
+        passing :data:`EXACT_AFTER` its step is made again, by the exponential."""
+        before = self._steps.get(mode, 0)
+        self._steps[mode] = before + steps
+        if before < EXACT_AFTER <= before + steps:
+            self._cache.pop((mode, h), None)
 
 
 def foh(A, B, h):

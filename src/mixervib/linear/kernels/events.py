@@ -254,16 +254,25 @@ def _hold(ev, tau):
 
 
 def slow_series(T0, xi0, b, c, tau):
-    """xi(tau) of xi' = T0 xi + b + c t from xi0 by the exponential series (numpy)."""
-    ta, tb, tc = xi0.copy(), b * tau, c * (0.5 * tau * tau)
-    out = ta + tb + tc
+    """xi(tau) of xi' = T0 xi + b + c t from xi0 (numpy; xi0, b and c vectors or matrices
+    of as many columns): phi0 xi0 + tau phi1 b + tau^2 phi2 c (:func:`slow_phis`)."""
+    e, f, g = slow_phis(T0, tau)
+    return e @ xi0 + (tau * f) @ b + (tau * tau * g) @ c
+
+
+def slow_phis(T0, tau):
+    """The slow block's phi-functions at P = T0 tau by their series, exact to rounding for
+    the small |P| of a slow block: phi0 = e^P = sum P^k / k!, phi1 = sum P^k / (k + 1)!,
+    phi2 = sum P^k / (k + 2)!."""
+    p = T0.shape[0]
+    P, term = T0 * tau, np.eye(p)
+    e, f, g = term.copy(), term.copy(), term * 0.5
     for k in range(1, 200):
-        ta, tb, tc = T0 @ ta * (tau / k), T0 @ tb * (tau / (k + 1)), T0 @ tc * (tau / (k + 2))
-        out = out + ta + tb + tc
-        size = np.abs(ta) + np.abs(tb) + np.abs(tc)
-        if size.max(initial=0.0) <= 1e-17 * np.abs(out).max(initial=0.0) or not size.any():
+        term = (P @ term) / k
+        e, f, g = e + term, f + term / (k + 1), g + term / ((k + 1) * (k + 2))
+        if not p or np.abs(term).max() <= 1e-17 * np.abs(e).max():
             break
-    return out
+    return e, f, g
 
 
 def locate_numpy(types, r0, r1, lo, hi, ev, V, Vinv, VB, T0, W, Winv, WB, x, x_end, have_end,

@@ -354,6 +354,25 @@ def test_block_assembly_equals_the_coo_sum_entry_for_entry(order):
             ref.data).max()
 
 
+def test_block_assembly_of_a_mesh_past_int32s_keys():
+    """A mesh of more than 46,341 points (the typical truck's, 265,579: its leaves meshed
+    at their thickness) makes block keys past int32 (scikit-fem's DOF indices): two
+    tetrahedra whose points lie far apart in a 60,000-point numbering sum as the COO route
+    sums them (before, the keys wrapped and scipy refused the pattern)."""
+    from types import SimpleNamespace
+
+    from mixervib.fem.element_matrices import _coo_global, assemble_global
+
+    n_pts = 60_000
+    tets = np.array([[0, 1, 59_998, 59_999], [1, 2, 30_000, 59_999]])
+    dofs = (3 * tets[:, :, None] + np.arange(3)).reshape(2, 12).T.astype(np.int32)
+    basis = SimpleNamespace(element_dofs=dofs, N=3 * n_pts)
+    e = np.random.default_rng(4).standard_normal((2, 12, 12))
+    got, = assemble_global(basis, e)
+    ref = _coo_global(basis, dofs.T, e)
+    assert (got - ref).count_nonzero() == 0 and got.nnz == ref.nnz
+
+
 def _steel_cube(refinements: int):
     """The unit cube of steel (one part) on scikit-fem's tetrahedral mesh, refined."""
     from skfem import MeshTet

@@ -71,7 +71,9 @@ def assemble_global(basis, *element_sets: np.ndarray) -> list:
     duplicate summing sorts every row; the entries equal to 5.5e-16 of the largest, only
     the order of the sums differs). Other layouts take the COO route.
     """
-    dofs = basis.element_dofs.T  # (elements, local)
+    dofs = basis.element_dofs.T.astype(np.int64)  # (elements, local); int64: the keys below
+    # reach n_points^2, past int32's range beyond 46,341 points (the typical truck's leaves
+    # at their thickness: 265,579)
     n_el, n_loc = dofs.shape
     points = dofs[:, 0::3] // 3 if n_loc % 3 == 0 else None
     if points is None or basis.N % 3 or not np.array_equal(

@@ -258,7 +258,7 @@ def test_killed_sweep_resumes_to_the_same_file(tmp_path, sig):
     else:  # interrupted cleanly: no temporary left at all
         assert others == ["manifest.json"]
     if sig == signal.SIGINT:  # one line saying what is saved and how to go on
-        assert proc.returncode == 130 and "Traceback" not in err
+        assert proc.returncode == 130 and "Traceback" not in err, (proc.returncode, err)
         lines = err.strip().splitlines()
         assert len(lines) == 1 and f"{written} of {study.n_chunks} chunks" in lines[0]
         assert "--resume" in lines[0]

@@ -57,8 +57,8 @@ class SwitchedForm:
 
     def step(self, h: float):
         """(Phi, G0, G1) of the whole step, x(h) = Phi x + G0 wa + G1 wb: :meth:`state` at
-        tau = h written as matrices (the slow block's series run on matrices: it is linear
-        in x, wa and the slope)."""
+        tau = h written as matrices (the modes' hold gains; the slow block's
+        phi-functions)."""
         e, c0, c1 = hold_coefficients(self.ev, h)
         V = self.V
         phi = (V @ (e[:, None] * self.Vinv)).real
@@ -242,7 +242,10 @@ class Modes:
         mode met in passing (on a rough road every element acting meets about seventy a
         second, most for a few steps) takes them from its modal form, which its event
         search needs anyway (:meth:`SwitchedForm.step`: equal to the exponential's to
-        rounding, at about a tenth of its cost). The first mode, a mode without a form and
+        rounding, 1.3e-13 of the largest entry at most over a class D record's modes; 180 us
+        against 290-360 us for ``mixer-6x4``; scipy's ``expm`` of the FOH block runs
+        threaded products, which stall when the other core is busy: a 60 s record then
+        took 20 s against 8-10 s). The first mode, a mode without a form and
         one that has taken :data:`EXACT_AFTER` quiet steps take them from the matrix
         exponential: those steps are repeated thousands of times, and built from the modal
         form the linear limit drifted from the linear engine's to 1.2e-9 of the seat's

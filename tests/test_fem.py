@@ -301,6 +301,39 @@ def test_element_matrices_are_scikit_fems_assembly(order):
         assert abs(got - ref).max() <= 1e-13 * abs(ref).max()
 
 
+def test_linear_tetrahedra_in_closed_form_equal_scikit_fems_asm():
+    """The closed-form element matrices of linear tetrahedra (constant gradients, the
+    consistent mass rho V (1 + delta_ab) / 20) summed into K and M, against scikit-fem's
+    ``asm`` of the same forms with its default quadrature, on a mesh stretched and
+    distorted so that no two elements are alike, with random materials per element: 1e-13
+    of the largest entry (measured 3.5e-16); and the element matrices against the batched
+    quadrature's one by one (measured 6e-16). What ``assemble`` uses for order 1."""
+    from skfem import Basis, ElementTetP0, ElementTetP1, ElementVector, MeshTet
+
+    from mixervib.fem.element_matrices import (
+        assemble_global,
+        element_matrices,
+        p1_element_matrices,
+        scikit_fem_assembly,
+    )
+
+    mesh = MeshTet().refined(2)
+    mesh = MeshTet(mesh.p * np.array([[2.0], [0.7], [1.3]]) + 0.1 * np.sin(7 * mesh.p), mesh.t)
+    basis = Basis(mesh, ElementVector(ElementTetP1()))
+    rng = np.random.default_rng(2)
+    fields = [rng.uniform(lo, hi, mesh.nelements) for lo, hi in ((1e9, 2e11), (0.0, 0.45),
+                                                                 (1e3, 8e3))]
+    ours = p1_element_matrices(mesh.p, mesh.t, *fields)
+    q = basis.dx.shape[1]
+    for got, ref in zip(ours, element_matrices(basis, *(np.repeat(f[:, None], q, axis=1)
+                                                        for f in fields)), strict=True):
+        assert np.abs(got - ref).max() <= 1e-13 * np.abs(ref).max()
+    b0 = basis.with_element(ElementTetP0())
+    refs = scikit_fem_assembly(basis, *(b0.interpolate(f) for f in fields))
+    for got, ref in zip(assemble_global(basis, *ours), refs, strict=True):
+        assert abs(got - ref).max() <= 1e-13 * abs(ref).max()
+
+
 def test_pardiso_and_superlu_give_the_same_answers():
     """The FE solver (mixervib.fem.solver): PARDISO's SPD factor against SuperLU on a steel
     cube's stiffness clamped on one face, and its shifted form K + M, three right-hand

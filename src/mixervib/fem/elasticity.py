@@ -28,15 +28,26 @@ class Assembled:
 
 
 def assemble(fe, order: int = 1) -> Assembled:
-    """Stiffness and consistent mass matrices with the parts' materials: scikit-fem's
-    basis and quadrature, every element's matrix in batched products
-    (:mod:`mixervib.fem.element_matrices`, equal to scikit-fem's ``asm`` to 1e-15)."""
+    """Stiffness and consistent mass matrices with the parts' materials, equal to
+    scikit-fem's ``asm`` to rounding (:mod:`mixervib.fem.element_matrices`): linear
+    tetrahedra's element matrices in closed form (their gradients are constant), quadratic
+    ones' on scikit-fem's basis and quadrature in batched products. The linear basis
+    carries one quadrature point, which its constant gradients and stresses need (the
+    default four made a third of the assembly's time)."""
     from skfem import Basis, ElementTetP0, ElementTetP1, ElementTetP2, ElementVector
 
-    from mixervib.fem.element_matrices import assemble_global, element_matrices
+    from mixervib.fem.element_matrices import (
+        assemble_global,
+        element_matrices,
+        p1_element_matrices,
+    )
 
-    elem = {1: ElementTetP1(), 2: ElementTetP2()}[order]
-    basis = Basis(fe.mesh, ElementVector(elem))
+    if order == 1:
+        basis = Basis(fe.mesh, ElementVector(ElementTetP1()), intorder=1)
+        E, nu, rho = (np.asarray(fe.element_field(a), float) for a in ("E", "nu", "rho"))
+        K, M = assemble_global(basis, *p1_element_matrices(fe.mesh.p, fe.mesh.t, E, nu, rho))
+        return Assembled(fe, basis, K, M, order)
+    basis = Basis(fe.mesh, ElementVector(ElementTetP2()))
     b0 = basis.with_element(ElementTetP0())
     E, nu, rho = (np.asarray(b0.interpolate(fe.element_field(a))) for a in ("E", "nu", "rho"))
     K, M = assemble_global(basis, *element_matrices(basis, E, nu, rho))

@@ -11,6 +11,11 @@ one batched matrix product per block of elements:
   1/2), t their divergences; the form 2 mu eps(u):eps(v) + lambda tr eps(u) tr eps(v);
 - mass: M_e = sum of dx rho v_i . v_j.
 
+Linear tetrahedra need no quadrature: their gradients are constant, and
+:func:`p1_element_matrices` writes both integrals in closed form (what ``assemble`` uses
+for order 1; 0.46-0.52 s for the default truck's K and M with the global sum, against
+0.95-1.23 s on the basis's four quadrature points).
+
 The element matrices are then summed into the global ones by their DOFs, as ``asm`` does
 (tested against it to 1e-12).
 """

@@ -301,15 +301,17 @@ def test_element_matrices_are_scikit_fems_assembly(order):
         assert abs(got - ref).max() <= 1e-13 * abs(ref).max()
 
 
-def test_linear_tetrahedra_in_closed_form_equal_scikit_fems_asm():
+def test_linear_tetrahedra_in_closed_form_equal_scikit_fems_asm(monkeypatch):
     """The closed-form element matrices of linear tetrahedra (constant gradients, the
     consistent mass rho V (1 + delta_ab) / 20) summed into K and M, against scikit-fem's
     ``asm`` of the same forms with its default quadrature, on a mesh stretched and
     distorted so that no two elements are alike, with random materials per element: 1e-13
     of the largest entry (measured 3.5e-16); and the element matrices against the batched
-    quadrature's one by one (measured 6e-16). What ``assemble`` uses for order 1."""
+    quadrature's one by one (measured 6e-16). What ``assemble`` uses for order 1; in
+    blocks of 100 elements here, so that the blocks' seams are crossed."""
     from skfem import Basis, ElementTetP0, ElementTetP1, ElementVector, MeshTet
 
+    from mixervib.fem import element_matrices as module
     from mixervib.fem.element_matrices import (
         assemble_global,
         element_matrices,
@@ -323,6 +325,8 @@ def test_linear_tetrahedra_in_closed_form_equal_scikit_fems_asm():
     rng = np.random.default_rng(2)
     fields = [rng.uniform(lo, hi, mesh.nelements) for lo, hi in ((1e9, 2e11), (0.0, 0.45),
                                                                  (1e3, 8e3))]
+    monkeypatch.setattr(module, "BLOCK", 100)
+    assert mesh.nelements > 3 * 100
     ours = p1_element_matrices(mesh.p, mesh.t, *fields)
     q = basis.dx.shape[1]
     for got, ref in zip(ours, element_matrices(basis, *(np.repeat(f[:, None], q, axis=1)

@@ -71,28 +71,34 @@ P1_GRADIENTS = np.array([[-1.0, -1.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0],
 def p1_element_matrices(points: np.ndarray, tets: np.ndarray, E: np.ndarray, nu: np.ndarray,
                         rho: np.ndarray):
     """(K_e, M_e), each (elements, 12, 12), of vector linear tetrahedra in closed form:
-    ``points`` (3, nodes, m), ``tets`` (4, elements), ``E`` (Pa), ``nu``, ``rho`` (kg/m^3)
+    ``points`` (3, nodes; m), ``tets`` (4, elements), ``E`` (Pa), ``nu``, ``rho`` (kg/m^3)
     per element. A linear tetrahedron's gradients g_a are constant, so
     K_e[3a+i, 3b+j] = V (lambda g_ai g_bj + mu g_aj g_bi + mu delta_ij g_a . g_b) and the
     consistent mass M_e[3a+i, 3b+j] = rho V (1 + delta_ab) / 20 delta_ij, V the volume: the
     integrals that :func:`element_matrices` takes by quadrature, exactly (equal to
     scikit-fem's ``asm`` to rounding, tested), with no basis evaluated at quadrature points.
-    Local DOFs as scikit-fem numbers them (the x, y, z of each vertex in turn)."""
-    X = points[:, tets]  # (3, 4, elements)
-    J = (X[:, 1:] - X[:, :1]).transpose(2, 0, 1)  # (elements, 3, 3): dx_i / dxi_j
-    G = P1_GRADIENTS @ np.linalg.inv(J)  # (elements, 4, 3): grad N_a . J^-1
-    V = np.abs(np.linalg.det(J)) / 6.0
+    Local DOFs as scikit-fem numbers them (the x, y, z of each vertex in turn). Taken
+    :data:`BLOCK` elements at a time, so that the temporaries stay small."""
+    n = tets.shape[1]
+    Ke, Me = np.empty((n, 12, 12)), np.empty((n, 12, 12))
     lam = E * nu / ((1 + nu) * (1 - 2 * nu))
     mu = E / (2 * (1 + nu))
-    n = tets.shape[1]
-    gg = np.einsum("eai,ebj->eaibj", G, G)  # g_ai g_bj, indexed (e, a, i, b, j)
-    dots = np.einsum("eak,ebk->eab", G, G)[:, :, None, :, None]  # g_a . g_b
     eye = np.eye(3)[None, None, :, None, :]  # delta_ij
-    lv, mv = (lam * V)[:, None, None, None, None], (mu * V)[:, None, None, None, None]
-    K = lv * gg + mv * (gg.transpose(0, 1, 4, 3, 2) + dots * eye)  # the swap: g_aj g_bi
-    mass = (rho * V / 20.0)[:, None, None] * (1.0 + np.eye(4))  # (elements, a, b)
-    M = mass[:, :, None, :, None] * eye
-    return K.reshape(n, 12, 12), M.reshape(n, 12, 12)
+    for lo in range(0, n, BLOCK):
+        sl = slice(lo, min(lo + BLOCK, n))
+        X = points[:, tets[:, sl]]  # (3, 4, elements)
+        J = (X[:, 1:] - X[:, :1]).transpose(2, 0, 1)  # (elements, 3, 3): dx_i / dxi_j
+        G = P1_GRADIENTS @ np.linalg.inv(J)  # (elements, 4, 3): grad N_a . J^-1
+        V = np.abs(np.linalg.det(J)) / 6.0
+        gg = np.einsum("eai,ebj->eaibj", G, G)  # g_ai g_bj, indexed (e, a, i, b, j)
+        dots = np.einsum("eak,ebk->eab", G, G)[:, :, None, :, None]  # g_a . g_b
+        lv = (lam[sl] * V)[:, None, None, None, None]
+        mv = (mu[sl] * V)[:, None, None, None, None]
+        K = lv * gg + mv * (gg.transpose(0, 1, 4, 3, 2) + dots * eye)  # the swap: g_aj g_bi
+        mass = (rho[sl] * V / 20.0)[:, None, None] * (1.0 + np.eye(4))  # (elements, a, b)
+        Ke[sl] = K.reshape(-1, 12, 12)
+        Me[sl] = (mass[:, :, None, :, None] * eye).reshape(-1, 12, 12)
+    return Ke, Me
 
 
 def assemble_global(basis, *element_sets: np.ndarray) -> list:

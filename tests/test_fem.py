@@ -391,6 +391,26 @@ def test_block_assembly_equals_the_coo_sum_entry_for_entry(order):
             ref.data).max()
 
 
+def test_a_mesh_with_a_flat_tetrahedron_is_refused_in_one_line(tmp_path):
+    """A mesh file with a tetrahedron whose four points lie in one plane (no element matrix
+    exists for it) is refused as it is read, naming the element, before any assembly."""
+    import meshio
+
+    from mixervib.errors import AnalysisInputError
+    from mixervib.fem.mesh import flat_tetrahedra, read_mesh
+
+    pts = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 1, 0]], float)
+    tets = np.array([[0, 1, 2, 3], [0, 1, 2, 4]])
+    path = tmp_path / "flat.vtu"
+    meshio.write(path, meshio.Mesh(pts, [("tetra", tets)], cell_data={"part": [np.zeros(2)]}))
+    with pytest.raises(AnalysisInputError, match=r"tetrahedron 1 has no volume \(its four"):
+        read_mesh(path, ("part",), {"part": None}, 1.0)
+    sliver = pts.copy()
+    sliver[4, 2] = 1e-6  # thin, but a tetrahedron: kept
+    assert flat_tetrahedra(sliver.T, tets.T).size == 0
+    assert flat_tetrahedra(pts.T, tets.T).tolist() == [1]
+
+
 def test_block_assembly_of_a_mesh_past_int32s_keys():
     """A mesh of more than 46,341 points (the typical truck's, 265,579: its leaves meshed
     at their thickness) makes block keys past int32 (scikit-fem's DOF indices): two

@@ -189,4 +189,21 @@ def read_mesh(path, parts: Sequence[str], materials: dict, width_m: float) -> FE
     remap = np.full(m.points.shape[0], -1)
     remap[used] = np.arange(used.size)
     mesh = MeshTet(np.ascontiguousarray(m.points[used].T), np.ascontiguousarray(remap[t].T))
+    flat = flat_tetrahedra(mesh.p, mesh.t)
+    if flat.size:
+        more = f", and {flat.size - 1} more" if flat.size > 1 else ""
+        raise AnalysisInputError(f"mesh {str(path)!r}: tetrahedron {flat[0]} has no volume "
+                                 f"(its four points lie in one plane){more}; accepted: a mesh "
+                                 "of proper tetrahedra, as mixervib fem mesh writes")
     return FEMesh(mesh, part, tuple(parts), dict(materials), width_m)
+
+
+def flat_tetrahedra(points: np.ndarray, tets: np.ndarray, tol: float = 1e-10) -> np.ndarray:
+    """The indices of the tetrahedra (``tets`` (4, elements) into ``points`` (3, nodes))
+    whose volume is below ``tol`` times the cube of their longest edge over 6: four points
+    in one plane, for which no element matrix exists."""
+    X = points[:, tets]  # (3, 4, elements)
+    edges = X[:, [1, 2, 3, 2, 3, 3]] - X[:, [0, 0, 0, 1, 1, 2]]
+    longest = np.sqrt((edges ** 2).sum(axis=0)).max(axis=0)
+    six_v = np.abs(np.linalg.det((X[:, 1:] - X[:, :1]).transpose(2, 0, 1)))
+    return np.flatnonzero(~(six_v > tol * longest ** 3))

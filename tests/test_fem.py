@@ -391,6 +391,17 @@ def test_block_assembly_equals_the_coo_sum_entry_for_entry(order):
             ref.data).max()
 
 
+@pytest.mark.parametrize("order", [0, 3, 1.5, True])
+def test_an_element_order_other_than_1_or_2_is_refused(order):
+    """``assemble`` takes linear (1) or quadratic (2) tetrahedra; any other order is one
+    clear error before any work, not quadratic elements in its place."""
+    from mixervib.errors import AnalysisInputError
+    from mixervib.fem.elasticity import assemble
+
+    with pytest.raises(AnalysisInputError, match=r"order = .*accepted: 1 .* or 2"):
+        assemble(None, order)
+
+
 def test_a_mesh_with_a_flat_tetrahedron_is_refused_in_one_line(tmp_path):
     """A mesh file with a tetrahedron whose four points lie in one plane (no element matrix
     exists for it) is refused as it is read, naming the element, before any assembly."""

@@ -113,6 +113,7 @@ def test_a_mode_that_settles_is_stepped_by_the_exponential():
     """A mode's step is its form's until it has taken EXACT_AFTER quiet steps, then the
     exponential's (made again at that count); the first mode's always is."""
     from mixervib.linear import switched_modes
+
     A, Bw = _drifting_system()
     modes = switched_modes.Modes(A, Bw, [], A.shape[0])
     assert modes.initial == ()

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from mixervib.errors import AnalysisInputError
+
 G_STANDARD = 9.80665
 MODAL_SHIFT = -1.0
 """(rad/s)^2: the modes' shift-invert factors K - shift M, which also factorises where K is
@@ -42,6 +44,9 @@ def assemble(fe, order: int = 1) -> Assembled:
         p1_element_matrices,
     )
 
+    if isinstance(order, bool) or order not in (1, 2):
+        raise AnalysisInputError(f"order = {order!r}; accepted: 1 (linear tetrahedra) or 2 "
+                                 "(quadratic)")
     if order == 1:
         basis = Basis(fe.mesh, ElementVector(ElementTetP1()), intorder=1)
         E, nu, rho = (np.asarray(fe.element_field(a), float) for a in ("E", "nu", "rho"))

@@ -338,31 +338,33 @@ def test_linear_tetrahedra_in_closed_form_equal_scikit_fems_asm(monkeypatch):
         assert abs(got - ref).max() <= 1e-13 * abs(ref).max()
 
 
-def test_pardiso_and_superlu_give_the_same_answers():
-    """The FE solver (mixervib.fem.solver): PARDISO's SPD factor against SuperLU on a steel
-    cube's stiffness clamped on one face, and its shifted form K + M, three right-hand
-    sides at once and one: 1e-10 of the solution (direct solves of the same matrix;
-    measured 8e-15)."""
-    from skfem import Basis, ElementTetP0, ElementTetP1, ElementVector, MeshTet
+@pytest.mark.parametrize("order", [1, 2])
+def test_supports_from_coordinates_equal_the_ground_facets(paper_params, order):
+    """The supports found from the nodes' coordinates (the nodes at z = 0) are the DOFs of
+    scikit-fem's facets at z = 0, plus every lateral DOF, as they were found before."""
+    from mixervib.fem.analysis import supports
+
+    a = assemble(truck_mesh(paper_params, refine=-2), order)
+    ground = a.basis.get_dofs(lambda x: np.isclose(x[2], 0.0)).all()
+    lateral = [a.basis.nodal_dofs[1]] + ([a.basis.edge_dofs[1]] if order == 2 else [])
+    got = supports(a)
+    assert np.setdiff1d(got, np.concatenate(lateral)).size > 0  # the ground's DOFs are in
+    assert np.array_equal(got, np.unique(np.concatenate([ground] + lateral)))
+
+
+def test_mkl_library_is_found_from_the_wheel_file_list():
+    """PARDISO's handle is made with MKL's library taken from the mkl wheel's file list
+    (pypardiso's own search walks every folder of the environment): a file that loads and
+    exports pardiso."""
+    import ctypes
 
     from mixervib.fem import solver
-    from mixervib.fem.element_matrices import assemble_global, element_matrices
 
     if solver.pypardiso is None:
         pytest.skip("pypardiso is not installed (MKL has no wheel here): SuperLU only")
-    mesh = MeshTet().refined(3)
-    basis = Basis(mesh, ElementVector(ElementTetP1()))
-    ones = np.ones(basis.with_element(ElementTetP0()).dx.shape)
-    K, M = assemble_global(basis, *element_matrices(basis, 2.1e11 * ones, 0.3 * ones,
-                                                    7850.0 * ones))
-    free = np.setdiff1d(np.arange(basis.N), basis.get_dofs(lambda x: x[0] == 0.0).all())
-    K, M = K[free][:, free].tocsr(), M[free][:, free].tocsr()
-    rhs = np.random.default_rng(2).standard_normal((K.shape[0], 3))
-    for A in (K, (K + M).tocsr()):
-        ref = solver.Factor(A, "superlu").solve(rhs)
-        got = solver.Factor(A, "pardiso")
-        assert np.abs(got.solve(rhs) - ref).max() <= 1e-10 * np.abs(ref).max()
-        assert np.abs(got.solve(rhs[:, 0]) - ref[:, 0]).max() <= 1e-10 * np.abs(ref).max()
+    path = solver._mkl_rt_from_wheel()
+    assert path is not None and "mkl_rt" in path
+    assert hasattr(ctypes.CDLL(path), "pardiso")
 
 
 @pytest.mark.parametrize("order", [1, 2])

@@ -11,6 +11,7 @@ from mixervib.fem.elasticity import (
     G_STANDARD,
     Assembled,
     assemble,
+    dofs_at,
     gravity_load,
     rotation_about_y,
     solve_modes,
@@ -23,8 +24,11 @@ from mixervib.plotting.fem import fe_mode_plot, stress_plot
 
 
 def supports(a: Assembled) -> np.ndarray:
-    """Fixed DOFs: every lateral DOF (the 2-D behaviour) and the tyre contact patches."""
-    fixed = [a.basis.get_dofs(lambda x: np.isclose(x[2], 0.0)).all()]
+    """Fixed DOFs: every lateral DOF (the 2-D behaviour) and the tyre contact patches: the
+    DOFs of every node (and edge midpoint) at z = 0, found from their coordinates (6 ms on a
+    33,000-node mesh; scikit-fem's search of the facets at z = 0 took 2 s and gives the same
+    DOFs on the truck's meshes, tested)."""
+    fixed = [dofs_at(a, lambda x: np.isclose(x[2], 0.0))]
     lateral = [a.basis.nodal_dofs[1]]
     if a.order == 2:
         lateral.append(a.basis.edge_dofs[1])

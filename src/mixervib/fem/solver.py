@@ -25,11 +25,33 @@ SOLVER = "pardiso" if pypardiso is not None and os.environ.get(
 """The solver in use: ``pardiso`` or ``superlu``."""
 
 
+def _mkl_rt_from_wheel() -> str | None:
+    """The path of MKL's runtime library as the ``mkl`` wheel's own file list names it
+    (10-20 ms), or None where MKL came another way."""
+    from importlib import metadata
+
+    try:
+        files = metadata.files("mkl") or []
+    except metadata.PackageNotFoundError:
+        return None
+    for f in files:
+        if f.name.startswith(("libmkl_rt.so", "mkl_rt")):
+            path = f.locate()
+            if os.path.isfile(path):
+                return os.path.normpath(str(path))
+    return None
+
+
 def _pardiso_solver():
-    """A new PARDISO handle for a real symmetric positive definite matrix. pypardiso looks
-    for MKL's library by searching the environment's folders on every handle (0.4 s each
-    here, 3.5 s of a report); the first handle's library is handed to the later ones
-    through the variable pypardiso reads first."""
+    """A new PARDISO handle for a real symmetric positive definite matrix. Without the
+    variable ``PYPARDISO_MKL_RT``, pypardiso looks for MKL's library by walking every
+    folder of the environment on every handle (0.4-0.9 s each here, in every process);
+    the path is taken from the mkl wheel's file list instead, or else from the first
+    handle's search, and set in that variable, which pypardiso reads first."""
+    if not os.environ.get("PYPARDISO_MKL_RT"):
+        path = _mkl_rt_from_wheel()
+        if path:
+            os.environ["PYPARDISO_MKL_RT"] = path
     solver = pypardiso.PyPardisoSolver(mtype=2)
     path = getattr(solver.libmkl, "_name", None)
     if path and not os.environ.get("PYPARDISO_MKL_RT"):

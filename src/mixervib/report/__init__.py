@@ -10,6 +10,7 @@ their own modules); claims the lumped model cannot check show "not yet computed"
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from mixervib._version import __version__
@@ -36,46 +37,71 @@ def write_report(car: HalfCar, out_dir: str | Path, preset: str = "paper",
     ``fem_base_size_m`` is the coarsest mesh of its convergence study.
     """
     say = progress or (lambda _m: None)
-    steps = 10
-    ss = car.state_space()
-    say(f"[1/{steps}] model and parameters")
-    parts = [sec.model_section(car, preset)]
-    say(f"[2/{steps}] Fig. 5 and the modes")
-    html, w, f5, mr = sec.fig5_section(car)
-    parts += [html, sec.modes_section(mr)]
-    say(f"[3/{steps}] root locus (Fig. 6)")
-    html, rl, stable_all = sec.root_locus_section(car, ss)
-    parts.append(html)
-    say(f"[4/{steps}] IFF at the paper's gain (Fig. 7)")
-    html, perf, max_dw, max_dz = sec.iff_section(car)
-    parts.append(html)
-    say(f"[5/{steps}] passive optimum and skyhook")
-    parts.append(sec.comparison_section(car, ss, perf))
-    say(f"[6/{steps}] robustness ({n_robust} trucks)")
-    html, mc = sec.robustness_section(car, n_robust, say)
-    parts.append(html)
-    say(f"[7/{steps}] reproduction table")
-    fem_html, fem_found = _fem(car, fem, fem_base_size_m, say, steps)
-    found = {"f5": f5, "w": w, "mr": mr, "rl": rl, "perf": perf, "mc": mc,
-             "stable_all": stable_all, "max_dw": max_dw, "max_dz": max_dz}
+    with ThreadPoolExecutor(1) as background:
+        # the FE convergence study's meshes take longest; their processes start first and
+        # run beside the lumped sections (a thread of this process only waits for them)
+        pending = _start_fem(car, fem, fem_base_size_m, say, background)
+        try:
+            parts, found = _lumped_sections(car, preset, n_robust, say)
+            fem_html, fem_found = _fem(car, pending, fem_base_size_m, say)
+        except BaseException:
+            if pending is not None:
+                pending.cancel()
+            raise
     parts.insert(0, reproduction_section(found, fem_found))
     from mixervib.report.ride_section import ride_section
 
-    say(f"[9/{steps}] ride comfort")
+    say(f"[9/{STEPS}] ride comfort")
     ride_html = ride_section(car, preset)
-    say(f"[10/{steps}] writing")
+    say(f"[10/{STEPS}] writing")
     out = Path(out_dir) / "report.html"
     write_text(out, page("mixervib report", _body(preset, parts, fem_html, ride_html)))
     return out
 
 
-def _fem(car, fem: bool, base_size_m: float, say, steps: int):
-    from mixervib.report.fem_section import fem_available, fem_section
+STEPS = 10
+
+
+def _lumped_sections(car, preset: str, n_robust: int, say) -> tuple[list, dict]:
+    ss = car.state_space()
+    say(f"[1/{STEPS}] model and parameters")
+    parts = [sec.model_section(car, preset)]
+    say(f"[2/{STEPS}] Fig. 5 and the modes")
+    html, w, f5, mr = sec.fig5_section(car)
+    parts += [html, sec.modes_section(mr)]
+    say(f"[3/{STEPS}] root locus (Fig. 6)")
+    html, rl, stable_all = sec.root_locus_section(car, ss)
+    parts.append(html)
+    say(f"[4/{STEPS}] IFF at the paper's gain (Fig. 7)")
+    html, perf, max_dw, max_dz = sec.iff_section(car)
+    parts.append(html)
+    say(f"[5/{STEPS}] passive optimum and skyhook")
+    parts.append(sec.comparison_section(car, ss, perf))
+    say(f"[6/{STEPS}] robustness ({n_robust} trucks)")
+    html, mc = sec.robustness_section(car, n_robust, say)
+    parts.append(html)
+    found = {"f5": f5, "w": w, "mr": mr, "rl": rl, "perf": perf, "mc": mc,
+             "stable_all": stable_all, "max_dw": max_dw, "max_dz": max_dz}
+    return parts, found
+
+
+def _start_fem(car, fem: bool, base_size_m: float, say, background):
+    from mixervib.report.fem_section import fem_available, start_convergence
 
     if not (fem and fem_available()):
+        return None
+    say(f"[0/{STEPS}] FE convergence study started (three meshes, in the background)")
+    return start_convergence(car, base_size_m, say, background)
+
+
+def _fem(car, pending, base_size_m: float, say):
+    from mixervib.report.fem_section import fem_section
+
+    say(f"[7/{STEPS}] reproduction table")
+    if pending is None:
         return "", None
-    say(f"[8/{steps}] finite elements (for the table and section 8)")
-    return fem_section(car, base_size_m, say=say)
+    say(f"[8/{STEPS}] finite elements (for the table and section 8)")
+    return fem_section(car, base_size_m, say=say, pending=pending)
 
 
 def _body(preset: str, parts: list[str], fem_html: str, ride_html: str) -> str:

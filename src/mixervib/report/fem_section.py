@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from concurrent.futures import Executor, Future, ThreadPoolExecutor
 from dataclasses import dataclass
 
 from mixervib.display import esc, figure, fmt, table
@@ -34,27 +35,41 @@ def fem_available() -> bool:
     return True
 
 
-def fem_section(car, base_size_m: float = 0.14, n_modes: int = 16, say=None):
-    """HTML of the FE section and the findings for the reproduction table."""
+def start_convergence(car, base_size_m: float, say, background: Executor) -> Future:
+    """Start the convergence study's three meshes on ``background`` (a thread that waits for
+    the processes that compute them: the same numbers as here, tested), so that this
+    process computes the rest of the report meanwhile."""
+    from mixervib.fem.convergence import convergence
+
+    return background.submit(convergence, car.params, base_size_m=base_size_m,
+                             progress=lambda m: say("      FE convergence: " + m),
+                             workers=min(3, os.cpu_count() or 1))
+
+
+def fem_section(car, base_size_m: float = 0.14, n_modes: int = 16, say=None,
+                pending: Future | None = None):
+    """HTML of the FE section and the findings for the reproduction table; ``pending``, the
+    convergence study started by :func:`start_convergence` (else started here)."""
     from mixervib.fem.analysis import modal, static
     from mixervib.fem.compare import compare, identify
-    from mixervib.fem.convergence import convergence
     from mixervib.fem.elasticity import assemble
     from mixervib.fem.truck import leaf_stiffness_for_stress, truck_mesh
 
     say = say or (lambda _m: None)
     p = car.params
-    say("    FE: mesh, statics, modes")
-    fe = truck_mesh(p)
-    a = assemble(fe)
-    st = static(fe, a=a)
-    fm = modal(fe, n=n_modes, a=a)
-    cmp = compare(car, a, fm)
-    ident = identify(car, a, fm)
-    say("    FE: convergence over three meshes")
-    # the three meshes in parallel where there are cores for it (the same numbers)
-    conv = convergence(p, base_size_m=base_size_m, progress=lambda m: say("      " + m),
-                       workers=min(3, os.cpu_count() or 1))
+    with ThreadPoolExecutor(1) as background:
+        if pending is None:
+            pending = start_convergence(car, base_size_m, say, background)
+        say("    FE: the default mesh: statics, modes")
+        fe = truck_mesh(p)
+        a = assemble(fe)
+        st = static(fe, a=a)
+        fm = modal(fe, n=n_modes, a=a)
+        cmp = compare(car, a, fm)
+        ident = identify(car, a, fm)
+        if not pending.done():
+            say("    FE: waiting for the convergence study")
+        conv = pending.result()
     q = car.static_deflection()
     load = -p.k_F * (q["body_bounce"] + p.L_F * q["body_pitch"] - q["front_axle"])
     k716, t716 = leaf_stiffness_for_stress(load, 716e6)

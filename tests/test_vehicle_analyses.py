@@ -24,6 +24,7 @@ from mixervib.control.iff import IFFController, closed_loop
 from mixervib.control.performance import iff_performance, skyhook_closed_loop, stability
 from mixervib.control.robustness import robustness
 from mixervib.control.rootlocus import root_locus
+from mixervib.errors import AnalysisInputError
 from mixervib.excitation.road import class_level, road_psd
 from mixervib.excitation.tracks import (
     Coherence,
@@ -172,6 +173,91 @@ def test_robustness_on_a_vehicle_file(m6):
     assert [c["load_case"] for c in d["load_cases"]] == ["empty", "half", "full"]
     assert d["monte_carlo"]["varied"][0] == "steer.mass"
     assert d["monte_carlo"]["fraction_stable"] == 1.0
+
+
+@pytest.mark.parametrize("controller", [
+    IFFController(20.0), IFFController(600.0, leak_rad_s=2.0), IFFController(1e6),
+    IFFController(20.0, sensor="passive"), IFFController(-20.0, sensor="passive")],
+    ids=["paper-gain", "leaky", "huge-gain", "passive-sensor", "passive-negative"])
+def test_stacked_monte_carlo_equals_the_trucks_one_by_one(paper, controller):
+    """The Monte Carlo's stacked evaluation (one assembly, one eigen-decomposition, the
+    stacked stability verdict and the batched peak search) against each truck built and
+    analysed alone (its own state space, closed loop, scipy's left eigenvectors for the
+    rounding bounds, its modes for the window): the same verdicts, zeta to 1e-12, the peak
+    reduction to 1e-9 dB (the peak search's own tolerance is 1e-10 of a grid step)."""
+    from mixervib.control import robustness as rob
+
+    values = rob.variant_values(paper, 30, 0.3, 3)
+    stable, zeta, red = rob._stack(paper, controller, values, 30)
+    ref = [rob._one(truck, controller) for truck in rob.variants(paper, 30, 0.3, 3)]
+    ref_stable, ref_zeta, ref_red = (np.array(x) for x in zip(*ref, strict=True))
+    assert np.array_equal(stable, ref_stable)
+    np.testing.assert_allclose(zeta, ref_zeta, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(red, ref_red, rtol=0, atol=1e-9 if controller.gain < 1e5
+                               else 1e-7)
+
+
+@pytest.mark.parametrize("leg", ["seat", "cab_rear_mount"])
+def test_stacked_monte_carlo_on_a_vehicle_file(leg):
+    """The same check on a vehicle file's trucks, on the seat and on a cab mount's leg."""
+    from mixervib.control import robustness as rob
+
+    car = load_vehicle("mixer-8x4")
+    controller = IFFController(20.0 if leg == "seat" else 1000.0, leg=leg)
+    values = rob.variant_values(car, 8, 0.3, 5)
+    stable, zeta, red = rob._stack(car, controller, values, 8)
+    ref = [rob._one(truck, controller) for truck in rob.variants(car, 8, 0.3, 5)]
+    ref_stable, ref_zeta, ref_red = (np.array(x) for x in zip(*ref, strict=True))
+    assert stable.all() and np.array_equal(stable, ref_stable)
+    np.testing.assert_allclose(zeta, ref_zeta, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(red, ref_red, rtol=0, atol=1e-9)
+
+
+def test_stacked_stability_verdicts_equal_the_single_test():
+    """stable_stack (left eigenvectors from V^-1) against stability (scipy's left
+    eigenvectors) on random stable, unstable and marginal systems, and on systems with an
+    uncontrollable and a controllable pole at the origin."""
+    from mixervib.control.stability import stability, stable_stack
+
+    rng = np.random.default_rng(4)
+    A, B = [], []
+    for k in range(60):
+        a = rng.normal(size=(6, 6)) - (k % 3) * 1.5 * np.eye(6)
+        b = rng.normal(size=(6, 2))
+        if k % 5 == 0:  # a pole at the origin that no input moves
+            a[:, 0] = 0.0
+            a[0, :] = 0.0
+            b[0, :] = 0.0
+        elif k % 5 == 1:  # one that an input moves
+            a[:, 0] = 0.0
+        A.append(a)
+        B.append(b)
+    A, B = np.array(A), np.array(B)
+    ev, V = np.linalg.eig(A)
+    got = stable_stack(A, B, ev, V, np.linalg.inv(V))
+    ref = np.array([stability(a, b)["stable"] for a, b in zip(A, B, strict=True)])
+    assert np.array_equal(got, ref)
+    assert 5 < ref.sum() < 55  # both verdicts occur
+    assert not stable_stack(A[:1] * np.nan, B[:1], ev[:1] * np.nan, V[:1], V[:1]).any()
+
+
+@pytest.mark.parametrize("sensor, gains, leak, leg", [
+    ("total", np.geomspace(1e-3, 1e5, 200), 0.0, "seat"),
+    ("passive", -np.geomspace(1e-2, 1e5, 200), 0.0, "seat"),  # the boundary is inside
+    ("total", np.geomspace(1e-1, 1e4, 50), 3.0, "seat"),
+    ("total", np.geomspace(1.0, 1e5, 40), 0.0, "cab_rear_mount")])
+def test_stable_gains_equal_the_loops_one_by_one(paper, sensor, gains, leak, leg):
+    from mixervib.control.performance import stable_gains
+
+    ss = (paper if leg == "seat" else load_vehicle("mixer-8x4")).state_space()
+    got = stable_gains(ss, gains, sensor=sensor, leak_rad_s=leak, leg=leg)
+    ref = [stability(c.A, c.B)["stable"] for c in (
+        closed_loop(ss, IFFController(float(g), sensor, leak, leg)) for g in gains)]
+    assert np.array_equal(got, ref)
+    if sensor == "passive":
+        assert 0 < got.sum() < got.size  # both sides of the stability limit
+    with pytest.raises(AnalysisInputError, match="gain"):
+        stable_gains(ss, [1.0, 2e9], sensor=sensor, leg=leg)
 
 
 # --- the LQR bound --------------------------------------------------------------------

@@ -17,13 +17,14 @@ from mixervib.control.iff import (
     check_leg,
     closed_loop,
     closed_loop_matrix,
+    iff_controller,
     loop_matrices,
 )
 from mixervib.control.rootlocus import ORIGIN_TOL, damping_ratio, track
-from mixervib.control.stability import eigen_rounding, stability  # noqa: F401 (API)
+from mixervib.control.stability import eigen_rounding, stability, stable_stack  # noqa: F401
 from mixervib.display import Result
 from mixervib.errors import AnalysisInputError
-from mixervib.linear.feedback import Controller, feedback
+from mixervib.linear.feedback import Controller, feedback, feedback_matrices
 from mixervib.linear.frequency import frequency_response
 from mixervib.linear.inputs import input_terms
 from mixervib.linear.modal import modes
@@ -93,6 +94,25 @@ def peak_in_window(ss: StateSpace, lo: float, hi: float, n: int = WINDOW_POINTS,
                                      "input without delay (road_heave, or one tyre)")
         weights[ss.inputs[idx]] = weights.get(ss.inputs[idx], 0.0) + gain
     return peak_of(ss, lo, hi, output, weights, n)
+
+
+def stable_gains(ss: StateSpace, gains, *, sensor: str = "total", leak_rad_s: float = 0.0,
+                 leg: str = "seat") -> np.ndarray:
+    """Is the IFF loop stable at each gain? ``stability(closed_loop(ss, IFFController(g,
+    sensor, leak_rad_s, leg)))["stable"]`` for every g of ``gains`` (rad/s), from one
+    stacked eigen-decomposition of the closed loops (the engine's feedback matrices with a
+    gain per system, :func:`~mixervib.control.stability.stable_stack`)."""
+    g = np.asarray(gains, dtype=float).ravel()
+    for extreme in (g.min(), g.max()) if g.size else ():
+        IFFController(float(extreme), sensor, leak_rad_s, leg)  # the gain's range, one line
+    loop_matrices(ss, sensor, leg)  # the sensor's checks
+    ctrl = IFFController(1.0, sensor, leak_rad_s, leg)
+    A, B, _, _ = feedback_matrices(ss.A, ss.B, ss.C, ss.D,
+                                   ss.input_index(ctrl.actuator_input),
+                                   ss.output_index(ctrl.sensor_output),
+                                   iff_controller(g, leak_rad_s))
+    ev, V = np.linalg.eig(A)
+    return stable_stack(A, B, ev, V, np.linalg.inv(V))
 
 
 def skyhook_closed_loop(ss: StateSpace, c_sky: float, leg: str = "seat") -> StateSpace:

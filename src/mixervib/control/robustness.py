@@ -8,15 +8,23 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from mixervib.control.iff import IFFController, closed_loop
+from mixervib.control.iff import IFFController, closed_loop, iff_controller
 from mixervib.control.performance import (
+    WINDOW,
     iff_performance,
+    leg_dof,
     peak_in_window,
     seat_window,
     stability,
 )
+from mixervib.control.stability import stable_stack
 from mixervib.display import Result
 from mixervib.errors import AnalysisInputError, ImplausibleParameterWarning
+from mixervib.linear.batch import batched_mode_energy, stacked_matrices, state_matrices
+from mixervib.linear.feedback import feedback_matrices
+from mixervib.linear.inputs import input_terms
+from mixervib.linear.peaks import GOLDEN_STEPS, window_peak
+from mixervib.linear.residues import Residues
 from mixervib.params.schema import HalfCarParams
 from mixervib.plotting import panels
 from mixervib.vehicles.halfcar import VARIED as HALF_CAR_VARIED
@@ -33,26 +41,73 @@ def seat_mode_damping(A: np.ndarray, car: HalfCar) -> float:
     1.0 when that pole is real (the seat mode is critically damped or more).
     """
     ev, vec = np.linalg.eig(A)
-    n = car.model.M.shape[0]
     m = np.diag(car.model.M)
-    q = np.abs(vec[:n]) ** 2 * m[:, None]
-    share = q[car.dofs.index("seat")] / np.maximum(q.sum(axis=0), 1e-300)
+    return float(seat_mode_damping_stack(ev[None], vec[None], m[None],
+                                         car.dofs.index("seat"))[0])
+
+
+def seat_mode_damping_stack(ev: np.ndarray, V: np.ndarray, m_diag: np.ndarray,
+                            seat: int) -> np.ndarray:
+    """:func:`seat_mode_damping` for a stack of closed loops, from their poles ``ev``
+    (nv, n) and eigenvectors ``V`` (nv, n, n), the first rows the DOFs' positions, whose
+    masses are ``m_diag`` (nv, n_dofs); ``seat`` is the seat DOF's index."""
+    n = m_diag.shape[-1]
+    q = np.abs(V[:, :n]) ** 2 * m_diag[:, :, None]
+    share = q[:, seat] / np.maximum(q.sum(axis=1), 1e-300)
     share[np.abs(ev) < 1e-6] = -1.0  # never the integrator's pole at the origin
-    k = int(np.argmax(share))
-    lam = ev[k]
-    return 1.0 if abs(lam.imag) < 1e-9 * abs(lam) else float(-lam.real / abs(lam))
+    lam = ev[np.arange(ev.shape[0]), np.argmax(share, axis=1)]
+    return np.where(np.abs(lam.imag) < 1e-9 * np.abs(lam), 1.0, -lam.real / np.abs(lam))
 
 
 def _one(car: HalfCar, controller: IFFController) -> tuple[bool, float, float]:
+    """One truck, one system at a time: the reference of :func:`_stack` (tested)."""
     ss = car.state_space()
     cl = closed_loop(ss, controller)
     stable = stability(cl.A, cl.B)["stable"]
     if not stable:
         return False, float("nan"), float("nan")
     _, _, lo, hi = seat_window(car, controller.leg)
-    reduction = 20 * np.log10(peak_in_window(ss, lo, hi, 201)[0] / peak_in_window(cl, lo, hi,
-                                                                                    201)[0])
+    reduction = 20 * np.log10(peak_in_window(ss, lo, hi, PEAK_POINTS)[0]
+                              / peak_in_window(cl, lo, hi, PEAK_POINTS)[0])
     return True, seat_mode_damping(cl.A, car), float(reduction)
+
+
+PEAK_POINTS = 201
+"""The peak search's grid over each truck's window (then golden section)."""
+
+
+def _stack(car, controller: IFFController, values: dict, n: int):
+    """(stable, seat-mode damping, peak reduction in dB) of ``n`` variants of ``car`` at
+    once (``values``: parameter name -> n values): the stacked assembly, one stacked
+    eigen-decomposition of the closed loops, the stacked rounding-bound stability test
+    (:func:`~mixervib.control.stability.stable_stack`) and the engine's one peak search
+    over each truck's window; the same numbers as :func:`_one` truck by truck (tested)."""
+    model, ss = car.model, car.state_space()
+    terms = input_terms(ss, "road_heave")
+    roads = [i for i, _, _ in terms]
+    weights = [g for _, g, _ in terms]
+    rows = [model.outputs.index("seat_disp"), model.outputs.index(controller.sensor_output)]
+    mats = stacked_matrices(car, values, n)
+    A, B, C, D = state_matrices(mats, list(range(len(model.inputs))), np.array(rows))
+    loop = feedback_matrices(A, B, C, D, ss.input_index(controller.actuator_input), 1,
+                             iff_controller(np.full(n, controller.gain), controller.leak_rad_s))
+    active = Residues.of(loop[0], loop[1][:, :, roads], loop[2][:, :1], loop[3][:, :1][:, :, roads])
+    ev, V = active.ev, active.V
+    stable = stable_stack(loop[0], loop[1], ev, V, np.linalg.inv(V))
+    zeta, red = np.full(n, np.nan), np.full(n, np.nan)
+    if stable.any():
+        omega, energy = batched_mode_energy(mats["M"][stable], mats["K"][stable])
+        dof = car.dofs.index(leg_dof(car, controller.leg))
+        w = omega[np.arange(omega.shape[0]), np.argmax(energy[:, dof, :], axis=1)]
+        passive = Residues.of(A[stable], B[stable][:, :, roads], C[stable][:, :1],
+                              D[stable][:, :1][:, :, roads])
+        peaks = [window_peak(r, 0, weights, WINDOW[0] * w, WINDOW[1] * w, PEAK_POINTS,
+                             GOLDEN_STEPS)[0] for r in (passive, active.subset(stable))]
+        red[stable] = 20 * np.log10(peaks[0] / peaks[1])
+        zeta[stable] = seat_mode_damping_stack(ev[stable], V[stable],
+                                               np.einsum("vii->vi", mats["M"][stable]),
+                                               car.dofs.index("seat"))
+    return stable, zeta, red
 
 
 def _spread(x: np.ndarray) -> dict:
@@ -181,12 +236,38 @@ def robustness(car: HalfCar, controller: IFFController, *, n: int = 1000, spread
     stable = np.zeros(n, dtype=bool)
     zeta = np.full(n, np.nan)
     red = np.full(n, np.nan)
-    for k, truck in enumerate(variants(car, n, spread, seed)):
-        stable[k], zeta[k], red[k] = _one(truck, controller)
-        if progress and (k + 1) % max(1, n // 10) == 0:
-            progress(k + 1, n)
+    values = variant_values(car, n, spread, seed)
+    chunk = max(1, min(CHUNK, n // 10))
+    for start in range(0, n, chunk):
+        part = slice(start, min(n, start + chunk))
+        stable[part], zeta[part], red[part] = _stack(
+            car, controller, {k: v[part] for k, v in values.items()}, part.stop - start)
+        if progress:
+            progress(part.stop, n)
     return RobustnessResult(controller, cases, n, float(spread), seed, stable, zeta, red,
                             tuple(car.varied()))
+
+
+CHUNK = 2000
+"""Trucks a stacked evaluation takes at once (a few MB of matrices)."""
+
+
+def variant_values(car, n: int, spread: float, seed: int) -> dict[str, np.ndarray]:
+    """The values (name -> ``n`` values) of ``n`` trucks like ``car`` with every mass,
+    stiffness and damping scaled by U(1 - spread, 1 + spread): the half-car's
+    :data:`VARIED` (its concrete scaled with the vehicle's mass, its body's inertia kept
+    above the concrete's about G), a vehicle file's varied numbers. The same draws as
+    :func:`variants`."""
+    if isinstance(car, HalfCar):
+        p = car.params
+        f = np.random.default_rng(seed).uniform(1 - spread, 1 + spread, size=(n, len(VARIED)))
+        values = {name: getattr(p, name) * f[:, k] for k, name in enumerate(VARIED)}
+        values["m_C"] = p.m_C * f[:, VARIED.index("m_V")]
+        values["J"] = np.maximum(values["J"], 1.0001 * values["m_C"] * (p.r_C**2 + p.L_C**2))
+        return values
+    names, base = car.varied(), car.parameters()
+    f = np.random.default_rng(seed).uniform(1 - spread, 1 + spread, size=(n, len(names)))
+    return {name: base[name] * f[:, k] for k, name in enumerate(names)}
 
 
 def variants(car, n: int, spread: float, seed: int):

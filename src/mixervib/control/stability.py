@@ -13,6 +13,12 @@ from scipy import linalg
 from mixervib.control.rootlocus import ORIGIN_TOL
 
 
+def _bound(A: np.ndarray, kappa: np.ndarray) -> np.ndarray:
+    """Wilkinson's first-order bound n eps ||A||_F kappa_i (kappa capped at 1e12)."""
+    norm = np.linalg.norm(A, axis=(-2, -1))[..., None]
+    return A.shape[-1] * np.finfo(float).eps * norm * np.minimum(kappa, 1e12)
+
+
 def eigen_rounding(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Eigenvalues of ``A`` and a bound on each one's rounding error (1/s):
     n eps ||A||_F kappa_i, kappa_i = 1 / |y_i^H x_i| the eigenvalue's condition number
@@ -21,8 +27,14 @@ def eigen_rounding(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     dot = np.abs(np.sum(vl.conj() * vr, axis=0))
     norms = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0)
     kappa = np.where(dot > 0, norms / np.maximum(dot, 1e-300), np.inf)
-    bound = A.shape[0] * np.finfo(float).eps * np.linalg.norm(A) * np.minimum(kappa, 1e12)
-    return ev, bound
+    return ev, _bound(A, kappa)
+
+
+def _uncontrollable(A: np.ndarray, B: np.ndarray, lam: complex, scale: float) -> bool:
+    """PBH: no input moves the mode of ``lam`` (rank [lam I - A, B] < n)."""
+    n = A.shape[0]
+    pbh = np.hstack([lam * np.eye(n) - A, B])
+    return bool(np.linalg.matrix_rank(pbh, tol=1e-8 * scale) < n)
 
 
 def stability(A: np.ndarray, B: np.ndarray) -> dict:
@@ -39,12 +51,10 @@ def stability(A: np.ndarray, B: np.ndarray) -> dict:
     """
     ev, bound = eigen_rounding(A)
     origin = np.abs(ev) <= np.maximum(ORIGIN_TOL, bound)
-    n = A.shape[0]
     scale = max(1.0, float(np.abs(ev).max()))
     harmless = np.zeros(ev.size, dtype=bool)
     for k in np.flatnonzero(origin):
-        pbh = np.hstack([ev[k] * np.eye(n) - A, B])
-        harmless[k] = np.linalg.matrix_rank(pbh, tol=1e-8 * scale) < n
+        harmless[k] = _uncontrollable(A, B, ev[k], scale)
     rest = ~harmless
     re, b = ev[rest].real, bound[rest]
     max_re = float(re.max()) if re.size else -np.inf
@@ -65,4 +75,22 @@ def stability(A: np.ndarray, B: np.ndarray) -> dict:
             "uncontrollable_origin_poles": int(harmless.sum())}
 
 
-__all__ = ["eigen_rounding", "stability"]
+def stable_stack(A: np.ndarray, B: np.ndarray, ev: np.ndarray, V: np.ndarray,
+                 Vinv: np.ndarray) -> np.ndarray:
+    """``stability(A[v], B[v])["stable"]`` for every system of a stack, from its known
+    eigen-decomposition A = V diag(ev) V^-1 (the residue form's, no second one): the same
+    rounding bounds, each left eigenvector being the row of V^-1 (y_i^H x_i = 1, so
+    kappa_i = ||V^-1 row i|| ||V column i||), and the same PBH test of the poles at the
+    origin; a system with a non-finite pole is not stable. Equal verdicts to
+    :func:`stability` case by case (tested)."""
+    kappa = np.linalg.norm(Vinv, axis=-1) * np.linalg.norm(V, axis=-2)
+    bound = _bound(A, kappa)
+    origin = np.abs(ev) <= np.maximum(ORIGIN_TOL, bound)
+    scale = np.maximum(1.0, np.abs(ev).max(axis=-1))
+    harmless = np.zeros(ev.shape, dtype=bool)
+    for v, k in zip(*np.nonzero(origin), strict=True):
+        harmless[v, k] = _uncontrollable(A[v], B[v], ev[v, k], scale[v])
+    return ~np.any(~harmless & (ev.real > bound), axis=-1) & np.isfinite(ev).all(axis=-1)
+
+
+__all__ = ["eigen_rounding", "stability", "stable_stack"]

@@ -15,6 +15,7 @@ import numpy as np
 from mixervib.errors import AnalysisInputError
 from mixervib.linear import kernels
 from mixervib.linear.engine import first_order, mass_reduced
+from mixervib.linear.modal import energy_fractions, generalized_eigh
 from mixervib.linear.residues import Residues
 
 JACOBI_TOL = np.finfo(float).eps  # |s_pq| <= eps sqrt(|s_pp s_qq|): relative accuracy
@@ -74,6 +75,16 @@ def batched_modes(M: np.ndarray, K: np.ndarray) -> np.ndarray:
         S, d = mass_reduced(K, M)[0], np.ones(m_diag.shape)
     lam = _symmetric_eigvals(S, d)
     return np.sqrt(np.clip(lam, 0.0, None))
+
+
+def batched_mode_energy(M: np.ndarray, K: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Undamped natural frequencies (rad/s, ascending, (nv, n)) and the kinetic-energy
+    fraction of each DOF in each of those modes ((nv, n_dofs, n_modes)) of stacked M and K:
+    the single model's :func:`~mixervib.linear.modal.generalized_eigh` and
+    :func:`~mixervib.linear.modal.energy_fractions` on the stack (the shapes are needed to
+    know which mode is whose, where :func:`batched_modes` gives the frequencies alone)."""
+    lam, phi = generalized_eigh(np.asarray(K, dtype=float), np.asarray(M, dtype=float))
+    return np.sqrt(np.clip(lam, 0.0, None)), energy_fractions(phi, M)
 
 
 def _symmetric_eigvals(K: np.ndarray, d: np.ndarray) -> np.ndarray:

@@ -69,10 +69,18 @@ def generalized_eigh(K: np.ndarray, M: np.ndarray):
     """Eigenvalues (ascending) and M-orthonormal eigenvectors of K phi = lambda M phi, K
     symmetric, M symmetric positive definite: the standard problem of
     :func:`~mixervib.linear.engine.mass_reduced` by numpy's eigh, so that the modes need no
-    scipy (the same values as ``scipy.linalg.eigh(K, M)`` to 1e-13, tested)."""
+    scipy (the same values as ``scipy.linalg.eigh(K, M)`` to 1e-13, tested). Stacks of
+    (..., n, n) matrices give stacks of both."""
     S, Linv = mass_reduced(K, M)
-    lam, y = np.linalg.eigh(0.5 * (S + S.T))
-    return lam, Linv.T @ y
+    lam, y = np.linalg.eigh(0.5 * (S + np.swapaxes(S, -1, -2)))
+    return lam, np.swapaxes(Linv, -1, -2) @ y
+
+
+def energy_fractions(phi: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """Kinetic-energy fraction of each DOF (rows) in each mode (columns) of the shapes
+    ``phi``, ``phi_i (M phi)_i / phi^T M phi``; each column sums to 1 (stacks allowed)."""
+    kinetic = phi * (M @ phi)
+    return kinetic / kinetic.sum(axis=-2, keepdims=True)
 
 
 def mac(phi_a, phi_b) -> np.ndarray:
@@ -247,8 +255,7 @@ def modes(system) -> ModalResult:
         if phi[np.argmax(np.abs(phi[:, r])), r] < 0:
             phi[:, r] = -phi[:, r]
     n = len(so.dofs)
-    kinetic = phi * (M @ phi)
-    energy = kinetic / kinetic.sum(axis=0)
+    energy = energy_fractions(phi, M)
 
     ev, vec = np.linalg.eig(state_matrix(M, C, K))
     disp = vec[:n] / np.linalg.norm(vec[:n], axis=0)

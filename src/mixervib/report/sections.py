@@ -15,6 +15,7 @@ from mixervib.control.performance import (
     peak_in_window,
     skyhook_closed_loop,
     stability,
+    stable_gains,
     transmissibility_at,
 )
 from mixervib.control.robustness import robustness
@@ -155,8 +156,7 @@ def root_locus_section(car, ss):
                 fmt(r["zeta_max"], 4), fmt(r["gain"], 4), fmt(r["zero_rad_s"], 6),
                 fmt(r["zeta_formula"], 4), fmt(r["gain_formula"], 4), esc(r["formula_note"])]
                for r in rl.max_damping]
-    stable_all = all(is_stable(closed_loop(ss, IFFController(float(g))))
-                     for g in STABILITY_GRID)
+    stable_all = bool(stable_gains(ss, STABILITY_GRID).all())
     passive_limit = _passive_sensor_limit(ss)
     passive_pos = [is_stable(closed_loop(ss, IFFController(g, "passive")))
                    for g in (0.1, 1.0, PAPER_GAIN, 1e3)]

@@ -67,6 +67,39 @@ def test_truck_mesh_size_like_the_papers(truck):
     assert np.all(np.bincount(truck.part_index) > 0)
 
 
+def test_predicted_elements_foresee_the_mesh(truck, paper_params):
+    """The element count foreseen before meshing is the mesh's within a factor 1.5 (the
+    default mesh: 45,000 foreseen, 38,000 made), and it grows by 2.8 a refinement."""
+    from mixervib.fem.truck import predicted_elements
+
+    n = predicted_elements(paper_params)
+    assert truck.n_elements / 1.5 < n < 1.5 * truck.n_elements
+    assert predicted_elements(paper_params, refine=1) == pytest.approx(2**1.5 * n, rel=1e-3)
+
+
+def test_a_mesh_too_large_for_the_machine_is_refused_before_meshing(paper_params, capsys):
+    """A mesh foreseen above the limit is refused in one line naming its size, before gmsh
+    runs (the typical preset's 13-16 mm leaves at refine 1: 2.4 million tetrahedra, where
+    1.16 million at refine 0 took 7.6 GB), by the library and the command line alike."""
+    from mixervib.errors import AnalysisInputError
+    from mixervib.fem.convergence import convergence
+    from mixervib.params import load_params
+
+    with pytest.raises(AnalysisInputError, match=r"about 45,\d{3} tetrahedra.*at most 1,000"):
+        truck_mesh(paper_params, max_elements=1000)
+    with pytest.raises(AnalysisInputError, match=r"convergence study's mesh [23]/3"):
+        convergence(paper_params, base_size_m=0.03)  # 0.015 m at its finest
+    assert main(["fem", "static", "--preset", "typical", "--refine", "1"]) == 2
+    out, err = capsys.readouterr()
+    assert "meshing" not in err and len(err.strip().splitlines()) == 1
+    assert "2,4" in err and "refine 1" in err and "at most 2,000,000" in err
+    typical = load_params(preset="typical")
+    assert main(["fem", "static", "--preset", "typical", "--refine", "2"]) == 2
+    from mixervib.fem.truck import predicted_elements
+
+    assert 700_000 < predicted_elements(typical) < 2_000_000  # refine 0 is allowed
+
+
 def test_truck_mass_is_the_half_cars(truck, truck_static, paper_params):
     assert truck_static.weight_n / G_STANDARD == pytest.approx(paper_params.total_mass, rel=1e-4)
     a = assemble(truck)

@@ -70,6 +70,28 @@ def parsed(report):
     return c
 
 
+@pytest.mark.skipif(not HAVE_FEM, reason="the fem extra is not installed")
+def test_a_truck_whose_fe_meshes_are_too_large_gets_its_report_without_them(tmp_path):
+    """The typical preset's leaves (13-16 mm, meshed at half their thickness) would make
+    the FE section's four meshes about 11 million tetrahedra: the report says so in place
+    of the section, and everything else is there (this machine ran out of memory on it)."""
+    from mixervib import HalfCar, load_params
+
+    car = HalfCar(load_params(preset="typical"))
+    said = []
+    path = write_report(car, tmp_path, preset="typical", n_robust=10, progress=said.append)
+    c = Collect()
+    c.feed(path.read_text("utf-8"))
+    text = " ".join(c.text)
+    assert "Not computed for this truck" in text and "tetrahedra together" in text
+    assert any("the FE section is left out" in m for m in said)
+    alts = [img["alt"] for img in c.images]
+    assert "fem" in c.ids and "robustness histograms" in alts
+    assert not any(a.startswith("FE ") for a in alts), alts
+    stress = next(r for r in c.rows if r and r[0].startswith("max von Mises"))
+    assert stress[2] == "not yet computed"
+
+
 def test_report_is_one_self_contained_file(report, parsed):
     assert [p.name for p in report.parent.iterdir()] == ["report.html"]
     html = report.read_text("utf-8")

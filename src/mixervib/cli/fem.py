@@ -31,7 +31,7 @@ def _fe_params(args):
 
 def _fem_mesh(args, model):
     from mixervib.fem.layout import regions
-    from mixervib.fem.truck import truck_boxes, truck_layout, truck_mesh
+    from mixervib.fem.truck import check_mesh_size, truck_boxes, truck_layout, truck_mesh
 
     if getattr(args, "mesh", None) and args.refine:
         raise AnalysisInputError("--refine does nothing with --mesh (the mesh is read as it "
@@ -49,6 +49,7 @@ def _fem_mesh(args, model):
         fe = read_mesh(args.mesh, parts, {b.part: b.material for b in boxes},
                        fe_params.width_m)
         return replace(fe, regions=regions(layout))
+    check_mesh_size(layout, fe_params, args.refine)  # before the progress line
     progress(f"meshing the truck (refine {args.refine}) ...")
     return truck_mesh(layout, fe_params, refine=args.refine)
 

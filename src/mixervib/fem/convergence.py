@@ -15,7 +15,13 @@ import numpy as np
 from mixervib.display import Result
 from mixervib.fem.analysis import modal, static
 from mixervib.fem.elasticity import assemble
-from mixervib.fem.truck import REFINE_RATIO, TruckFEParams, truck_boxes, truck_mesh
+from mixervib.fem.truck import (
+    REFINE_RATIO,
+    TruckFEParams,
+    check_mesh_size,
+    truck_boxes,
+    truck_mesh,
+)
 from mixervib.params.schema import HalfCarParams
 
 
@@ -137,6 +143,8 @@ def convergence(p: HalfCarParams, base_size_m: float | None = None, n_modes: int
     f = TruckFEParams() if base_size_m is None else replace(TruckFEParams(),
                                                              mesh_size_m=base_size_m)
     truck_boxes(p, f)  # validates the geometry before any meshing
+    for k in range(LEVELS):  # and the sizes: no mesh this machine cannot hold
+        check_mesh_size(p, f, k, what=f"the convergence study's mesh {k + 1}/{LEVELS}")
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers = {workers!r}; accepted: a whole number of processes, >= 1")
     if workers > 1:

@@ -33,7 +33,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from mixervib.errors import ParameterError, suggest
+from mixervib.errors import AnalysisInputError, ParameterError, suggest
 from mixervib.fem.layout import FECab, TruckLayout, halfcar_layout, regions, vehicle_layout
 from mixervib.fem.mesh import Box, FEMesh, Material, mesh_boxes
 from mixervib.params.schema import HalfCarParams
@@ -309,11 +309,51 @@ REFINE_RATIO = 2.0**-0.5
 """Mesh size ratio of one refinement step (about 2.8 times the elements)."""
 
 
-def truck_mesh(truck, f: TruckFEParams | None = None, refine: int = 0) -> FEMesh:
+MAX_ELEMENTS = 2_000_000
+"""The most tetrahedra (as :func:`predicted_elements` foresees them) a mesh may have:
+meshing and assembling the typical preset's 1.16 million took 7.6 GB (mostly gmsh's), so
+this is about 13 GB of this 24 GB machine."""
+
+ELEMENTS_PER_CELL = 8.0
+"""Tetrahedra per cube of the local mesh size, measured: 6.7-7.1 on the finer of the
+paper truck's meshes, 8-25 on coarse ones (where the refinement around the leaves
+dominates), 10.8 on the typical preset's default mesh."""
+
+
+def predicted_elements(truck, f: TruckFEParams | None = None, refine: int = 0) -> int:
+    """About how many tetrahedra :func:`truck_mesh` will make, before meshing: every box's
+    volume over the cube of its mesh size, times :data:`ELEMENTS_PER_CELL`."""
+    f = f or TruckFEParams()
+    scale = REFINE_RATIO**refine
+    cells = sum((b.x1 - b.x0) * (b.z1 - b.z0) * f.width_m
+                / ((min(b.size, f.mesh_size_m) if b.size else f.mesh_size_m) * scale) ** 3
+                for b in truck_boxes(truck, f))
+    return int(round(ELEMENTS_PER_CELL * cells))
+
+
+def check_mesh_size(truck, f: TruckFEParams | None = None, refine: int = 0,
+                    max_elements: int = MAX_ELEMENTS, what: str = "the mesh") -> int:
+    """The predicted element count, or a one-line error when it exceeds ``max_elements``."""
+    f = f or TruckFEParams()
+    n = predicted_elements(truck, f, refine)
+    if n > max_elements:
+        raise AnalysisInputError(
+            f"{what} would have about {n:,} tetrahedra (mesh size "
+            f"{f.mesh_size_m * REFINE_RATIO**refine:.3g} m, and half a leaf's thickness in "
+            f"the leaves, refine {refine}); accepted: at most {max_elements:,} (about "
+            f"{max_elements * 6.5e-6:.0f} GB): a coarser mesh or less refinement")
+    return n
+
+
+def truck_mesh(truck, f: TruckFEParams | None = None, refine: int = 0, *,
+               max_elements: int = MAX_ELEMENTS) -> FEMesh:
     """Mesh the FE truck (``truck`` as :func:`truck_boxes` takes it); each ``refine`` step
-    divides every mesh size by sqrt(2). The mesh carries the layout's regions."""
+    divides every mesh size by sqrt(2). The mesh carries the layout's regions. A mesh
+    foreseen above ``max_elements`` tetrahedra is refused before meshing
+    (:func:`check_mesh_size`)."""
     f = f or TruckFEParams()
     L = truck_layout(truck)
+    check_mesh_size(L, f, refine, max_elements)
     boxes = truck_boxes(L, f)
     scale = REFINE_RATIO**refine
     boxes = [Box(b.part, b.x0, b.x1, b.z0, b.z1, b.material, b.size * scale if b.size else None)

@@ -45,7 +45,7 @@ def write_report(car: HalfCar, out_dir: str | Path, preset: str = "paper",
             parts, found = _lumped_sections(car, preset, n_robust, say)
             fem_html, fem_found = _fem(car, pending, fem_base_size_m, say)
         except BaseException:
-            if pending is not None:
+            if hasattr(pending, "cancel"):
                 pending.cancel()
             raise
     parts.insert(0, reproduction_section(found, fem_found))
@@ -86,20 +86,28 @@ def _lumped_sections(car, preset: str, n_robust: int, say) -> tuple[list, dict]:
 
 
 def _start_fem(car, fem: bool, base_size_m: float, say, background):
-    from mixervib.report.fem_section import fem_available, start_convergence
+    """The FE convergence study's future; None without the FE section; the reason (str)
+    where its meshes are too large to compute."""
+    from mixervib.report.fem_section import fem_available, start_convergence, too_large
 
     if not (fem and fem_available()):
         return None
+    reason = too_large(car, base_size_m)
+    if reason:
+        say(f"[0/{STEPS}] the FE section is left out: {reason}")
+        return reason
     say(f"[0/{STEPS}] FE convergence study started (three meshes, in the background)")
     return start_convergence(car, base_size_m, say, background)
 
 
 def _fem(car, pending, base_size_m: float, say):
-    from mixervib.report.fem_section import fem_section
+    from mixervib.report.fem_section import fem_section, skipped_html
 
     say(f"[7/{STEPS}] reproduction table")
     if pending is None:
         return "", None
+    if isinstance(pending, str):
+        return skipped_html(pending), None
     say(f"[8/{STEPS}] finite elements (for the table and section 8)")
     return fem_section(car, base_size_m, say=say, pending=pending)
 

@@ -35,6 +35,32 @@ def fem_available() -> bool:
     return True
 
 
+def too_large(car, base_size_m: float) -> str | None:
+    """Why the FE section cannot be computed here, or None: its four meshes (the default
+    and the convergence study's three), computed at once, foreseen above
+    :data:`~mixervib.fem.truck.MAX_ELEMENTS` tetrahedra together."""
+    from dataclasses import replace
+
+    from mixervib.fem.convergence import LEVELS
+    from mixervib.fem.truck import MAX_ELEMENTS, TruckFEParams, predicted_elements
+
+    base = replace(TruckFEParams(), mesh_size_m=base_size_m)
+    n = predicted_elements(car.params) + sum(predicted_elements(car.params, base, k)
+                                             for k in range(LEVELS))
+    if n <= MAX_ELEMENTS:
+        return None
+    return (f"its four meshes (the default one and the convergence study's three from "
+            f"{base_size_m:g} m) would have about {n:,} tetrahedra together, computed at once, "
+            f"and at most {MAX_ELEMENTS:,} (about {MAX_ELEMENTS * 6.5e-6:.0f} GB) are allowed; "
+            "the leaves are meshed at half their thickness. The default mesh alone: "
+            "mixervib fem static, fem modes, fem compare")
+
+
+def skipped_html(reason: str) -> str:
+    return ('<h2 id="fem">8. The finite element model</h2>'
+            f'<p class="note">Not computed for this truck: {esc(reason)}.</p>')
+
+
 def start_convergence(car, base_size_m: float, say, background: Executor) -> Future:
     """Start the convergence study's three meshes on ``background`` (a thread that waits for
     the processes that compute them: the same numbers as here, tested), so that this

@@ -413,6 +413,27 @@ def case_cold_start():
             "max_rel_error": 0.0}
 
 
+def case_report(tmp_dir: Path):
+    """``mixervib report`` on the paper preset, FE section included, from a new interpreter
+    as a user runs it (the kernels' cache warm from the rows before): wall time, the
+    better of two runs and both."""
+    import tempfile
+
+    tmp_dir.mkdir(parents=True, exist_ok=True)
+    times = []
+    for _ in range(2):
+        with tempfile.TemporaryDirectory(dir=tmp_dir) as out:
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-c", "import sys; from mixervib.cli import main; "
+                            "sys.exit(main())", "report", "--preset", "paper", "-o", out],
+                           capture_output=True, text=True, check=True)
+            times.append(time.perf_counter() - t0)
+    return {"case": "mixervib report (paper preset, FE section and its convergence study)",
+            "ours_s": min(times), "ours_spread_s": [min(times), max(times)],
+            "baseline": "wall time (target 30 s)", "baseline_s": 30.0,
+            "ratio": 30.0 / min(times), "max_rel_error": 0.0}
+
+
 def fem_timings(params) -> list[dict]:
     """Mesh, assembly, static solve and eigen solve of the default FE truck, each timed."""
     try:
@@ -655,6 +676,7 @@ def main(argv=None) -> int:
         ("import", case_import),
         ("cold start", case_cold_start),
         ("FE", lambda: case_fem(car.params, args.repeat)),
+        ("report", lambda: case_report(Path(args.out).parent / "bench-report")),
         ("streamed record", lambda: case_stream(10 * args.steps)),
         ("study throughput", lambda: case_study_throughput(args.repeat)),
         ("study on Dask", lambda: case_study_dask(

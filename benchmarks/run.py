@@ -415,23 +415,25 @@ def case_cold_start():
 
 def case_report(tmp_dir: Path):
     """``mixervib report`` on the paper preset, FE section included, from a new interpreter
-    as a user runs it (the kernels' cache warm from the rows before): wall time, the
-    better of two runs and both."""
+    in a user's environment (this script's ``MIXERVIB_GENERATED=sync`` left out): wall
+    time of a first run (kernels for new shapes compiled) and the better of two after it."""
     import tempfile
 
     tmp_dir.mkdir(parents=True, exist_ok=True)
+    env = {k: v for k, v in os.environ.items() if k != "MIXERVIB_GENERATED"}
     times = []
-    for _ in range(2):
+    for _ in range(3):
         with tempfile.TemporaryDirectory(dir=tmp_dir) as out:
             t0 = time.perf_counter()
             subprocess.run([sys.executable, "-c", "import sys; from mixervib.cli import main; "
                             "sys.exit(main())", "report", "--preset", "paper", "-o", out],
-                           capture_output=True, text=True, check=True)
+                           capture_output=True, text=True, check=True, env=env)
             times.append(time.perf_counter() - t0)
+    best = min(times[1:])
     return {"case": "mixervib report (paper preset, FE section and its convergence study)",
-            "ours_s": min(times), "ours_spread_s": [min(times), max(times)],
-            "baseline": "wall time (target 30 s)", "baseline_s": 30.0,
-            "ratio": 30.0 / min(times), "max_rel_error": 0.0}
+            "ours_s": best, "ours_spread_s": [best, max(times[1:])], "first_run_s": times[0],
+            "baseline": "wall time (target 30 s)", "baseline_s": 30.0, "ratio": 30.0 / best,
+            "max_rel_error": 0.0}
 
 
 def fem_timings(params) -> list[dict]:
@@ -714,6 +716,8 @@ def main(argv=None) -> int:
                   f"scaling; cluster start {r['cluster_start_s']:.1f} s, workers' first "
                   f"chunk (imports, compiled kernels) {r['worker_warm_up_s']:.1f} s "
                   "(neither in the times)")
+        if "first_run_s" in r:
+            print(f"    first run {r['first_run_s']:.1f} s (kernels for new shapes compiled)")
         if "seconds_60" in r:
             print(f"    60 s at 1 kHz: {r['seconds_60']:.2f} s (the issue's target: under "
                   f"1 s); the actuator's force within {r['actuator_force_error']:.1e} of its "

@@ -85,7 +85,8 @@ def test_a_mesh_too_large_for_the_machine_is_refused_before_meshing(paper_params
     from mixervib.fem.convergence import convergence
     from mixervib.params import load_params
 
-    with pytest.raises(AnalysisInputError, match=r"about 45,\d{3} tetrahedra.*at most 1,000"):
+    with pytest.raises(AnalysisInputError, match=r"about 45,\d{3} linear tetrahedra.*at "
+                                                 r"most 1,000 "):
         truck_mesh(paper_params, max_elements=1000)
     with pytest.raises(AnalysisInputError, match=r"convergence study's mesh [23]/3"):
         convergence(paper_params, base_size_m=0.03)  # 0.015 m at its finest
@@ -98,6 +99,23 @@ def test_a_mesh_too_large_for_the_machine_is_refused_before_meshing(paper_params
     from mixervib.fem.truck import predicted_elements
 
     assert 700_000 < predicted_elements(typical) < 2_000_000  # refine 0 is allowed
+    # quadratic tetrahedra take ten times the memory: the typical truck's are refused
+    assert main(["fem", "static", "--preset", "typical", "--order", "2"]) == 2
+    assert "quadratic tetrahedra" in capsys.readouterr().err
+
+
+def test_a_model_too_large_is_refused_before_its_assembly(truck, monkeypatch):
+    """A mesh given whole (a file, an FEMesh) is counted as it is assembled: above the
+    limit, one line before any element matrix (here with the limit lowered to 30,000)."""
+    from mixervib.errors import AnalysisInputError
+    from mixervib.fem import mesh
+
+    monkeypatch.setattr(mesh, "MAX_ELEMENTS", 30_000)
+    with pytest.raises(AnalysisInputError, match=r"the FE model would have about 38,\d{3} "
+                                                 r"linear tetrahedra; accepted: at most 30,000"):
+        assemble(truck)
+    with pytest.raises(AnalysisInputError, match="at most 3,000 .*--order 1"):
+        assemble(truck, 2)
 
 
 def test_truck_mass_is_the_half_cars(truck, truck_static, paper_params):

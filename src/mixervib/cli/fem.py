@@ -49,7 +49,7 @@ def _fem_mesh(args, model):
         fe = read_mesh(args.mesh, parts, {b.part: b.material for b in boxes},
                        fe_params.width_m)
         return replace(fe, regions=regions(layout))
-    check_mesh_size(layout, fe_params, args.refine)  # before the progress line
+    check_mesh_size(layout, fe_params, args.refine, order=getattr(args, "order", 1))
     progress(f"meshing the truck (refine {args.refine}) ...")
     return truck_mesh(layout, fe_params, refine=args.refine)
 

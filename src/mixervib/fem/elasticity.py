@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from mixervib.errors import AnalysisInputError
+from mixervib.fem.mesh import check_elements
 
 G_STANDARD = 9.80665
 MODAL_SHIFT = -1.0
@@ -47,6 +48,7 @@ def assemble(fe, order: int = 1) -> Assembled:
     if isinstance(order, bool) or order not in (1, 2):
         raise AnalysisInputError(f"order = {order!r}; accepted: 1 (linear tetrahedra) or 2 "
                                  "(quadratic)")
+    check_elements(fe.n_elements, order, "the FE model")
     if order == 1:
         basis = Basis(fe.mesh, ElementVector(ElementTetP1()), intorder=1)
         E, nu, rho = (np.asarray(fe.element_field(a), float) for a in ("E", "nu", "rho"))

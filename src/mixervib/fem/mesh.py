@@ -15,6 +15,29 @@ import numpy as np
 
 from mixervib.errors import AnalysisInputError
 
+MAX_ELEMENTS = 2_000_000
+"""The most linear tetrahedra a FE run may have (for quadratic ones, this over
+:data:`ELEMENT_COST`): meshing and solving the typical preset's 1.16 million took 7.6 GB
+(6.5 KB each, mostly gmsh's), so this is about 13 GB of this 24 GB machine."""
+
+ELEMENT_COST = {1: 1.0, 2: 10.0}
+"""Memory of a tetrahedron of each order in linear ones, measured: ``fem static`` on the
+default truck (38,095 tetrahedra) peaked at 0.37 GB with order 1 and 2.69 GB with order 2
+(64 KB a tetrahedron over the interpreter's 0.25 GB)."""
+
+
+def check_elements(n: int, order: int = 1, what: str = "the mesh", detail: str = "",
+                   max_elements: int | None = None) -> None:
+    """A one-line error when ``n`` tetrahedra of ``order`` exceed the memory limit
+    (``max_elements`` linear ones, :data:`MAX_ELEMENTS` unless given)."""
+    max_elements = MAX_ELEMENTS if max_elements is None else max_elements
+    allowed = int(max_elements / ELEMENT_COST[order])
+    if n > allowed:
+        kind = "linear" if order == 1 else "quadratic"
+        raise AnalysisInputError(
+            f"{what} would have about {n:,} {kind} tetrahedra{detail}; accepted: at most "
+            f"{allowed:,} (about {max_elements * 6.5e-6:.0f} GB of memory): a coarser mesh, "
+            "less refinement" + (" or linear elements (--order 1)" if order == 2 else ""))
 
 @dataclass(frozen=True)
 class Material:

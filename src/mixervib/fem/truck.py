@@ -33,9 +33,16 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from mixervib.errors import AnalysisInputError, ParameterError, suggest
+from mixervib.errors import ParameterError, suggest
 from mixervib.fem.layout import FECab, TruckLayout, halfcar_layout, regions, vehicle_layout
-from mixervib.fem.mesh import Box, FEMesh, Material, mesh_boxes
+from mixervib.fem.mesh import (  # noqa: F401 (MAX_ELEMENTS: API)
+    MAX_ELEMENTS,
+    Box,
+    FEMesh,
+    Material,
+    check_elements,
+    mesh_boxes,
+)
 from mixervib.params.schema import HalfCarParams
 
 SPRING_STEEL = Material("spring steel", 2.07e11, 0.3, 7850.0, 1.3e9)
@@ -309,11 +316,6 @@ REFINE_RATIO = 2.0**-0.5
 """Mesh size ratio of one refinement step (about 2.8 times the elements)."""
 
 
-MAX_ELEMENTS = 2_000_000
-"""The most tetrahedra (as :func:`predicted_elements` foresees them) a mesh may have:
-meshing and assembling the typical preset's 1.16 million took 7.6 GB (mostly gmsh's), so
-this is about 13 GB of this 24 GB machine."""
-
 ELEMENTS_PER_CELL = 8.0
 """Tetrahedra per cube of the local mesh size, measured: 6.7-7.1 on the finer of the
 paper truck's meshes, 8-25 on coarse ones (where the refinement around the leaves
@@ -332,25 +334,23 @@ def predicted_elements(truck, f: TruckFEParams | None = None, refine: int = 0) -
 
 
 def check_mesh_size(truck, f: TruckFEParams | None = None, refine: int = 0,
-                    max_elements: int = MAX_ELEMENTS, what: str = "the mesh") -> int:
-    """The predicted element count, or a one-line error when it exceeds ``max_elements``."""
+                    max_elements: int | None = None, what: str = "the mesh",
+                    order: int = 1) -> int:
+    """The predicted element count, or a one-line error when, with elements of ``order``,
+    it exceeds the memory limit (:func:`~mixervib.fem.mesh.check_elements`)."""
     f = f or TruckFEParams()
     n = predicted_elements(truck, f, refine)
-    if n > max_elements:
-        raise AnalysisInputError(
-            f"{what} would have about {n:,} tetrahedra (mesh size "
-            f"{f.mesh_size_m * REFINE_RATIO**refine:.3g} m, and half a leaf's thickness in "
-            f"the leaves, refine {refine}); accepted: at most {max_elements:,} (about "
-            f"{max_elements * 6.5e-6:.0f} GB): a coarser mesh or less refinement")
+    check_elements(n, order, what, f" (mesh size {f.mesh_size_m * REFINE_RATIO**refine:.3g} m, "
+                   f"and half a leaf's thickness in the leaves, refine {refine})", max_elements)
     return n
 
 
 def truck_mesh(truck, f: TruckFEParams | None = None, refine: int = 0, *,
-               max_elements: int = MAX_ELEMENTS) -> FEMesh:
+               max_elements: int | None = None) -> FEMesh:
     """Mesh the FE truck (``truck`` as :func:`truck_boxes` takes it); each ``refine`` step
     divides every mesh size by sqrt(2). The mesh carries the layout's regions. A mesh
-    foreseen above ``max_elements`` tetrahedra is refused before meshing
-    (:func:`check_mesh_size`)."""
+    foreseen above ``max_elements`` tetrahedra (:data:`~mixervib.fem.mesh.MAX_ELEMENTS`
+    unless given) is refused before meshing (:func:`check_mesh_size`)."""
     f = f or TruckFEParams()
     L = truck_layout(truck)
     check_mesh_size(L, f, refine, max_elements)

@@ -54,6 +54,17 @@ def _fem_mesh(args, model):
     return truck_mesh(layout, fe_params, refine=args.refine)
 
 
+def _assembled(args, fe):
+    """The assembly of ``fe`` at ``--order``, with a progress line (a thin-leaved truck's
+    mesh takes minutes)."""
+    from mixervib.fem.elasticity import assemble
+
+    progress = say(args) or (lambda _m: None)
+    progress(f"{fe.n_elements:,} tetrahedra, {fe.n_nodes:,} points: assembling (order "
+             f"{args.order}) and solving ...")
+    return assemble(fe, args.order)
+
+
 def cmd_fem_mesh(args):
     _fem_available()
     model = load_model(args)
@@ -70,12 +81,11 @@ def cmd_fem_mesh(args):
 
 def cmd_fem_static(args):
     from mixervib.fem.analysis import static
-    from mixervib.fem.elasticity import assemble
 
     _fem_available()
     model = load_model(args)
     fe = _fem_mesh(args, model)
-    a = assemble(fe, args.order)
+    a = _assembled(args, fe)
     r = static(fe, a=a)
     d = r.to_dict()
     if args.out:
@@ -93,12 +103,11 @@ def cmd_fem_static(args):
 
 def cmd_fem_modes(args):
     from mixervib.fem.analysis import modal
-    from mixervib.fem.elasticity import assemble
 
     _fem_available()
     model = load_model(args)
     fe = _fem_mesh(args, model)
-    a = assemble(fe, args.order)
+    a = _assembled(args, fe)
     r = modal(fe, n=args.n, a=a)
     d = r.to_dict()
     if args.plot:
@@ -109,12 +118,11 @@ def cmd_fem_modes(args):
 def cmd_fem_compare(args):
     from mixervib.fem.analysis import modal
     from mixervib.fem.compare import compare, identify
-    from mixervib.fem.elasticity import assemble
 
     _fem_available()
     model = load_model(args)
     fe = _fem_mesh(args, model)
-    a = assemble(fe, args.order)
+    a = _assembled(args, fe)
     fm = modal(fe, n=args.n, order=args.order, a=a)
     cmp = compare(model.car, a, fm)
     d = cmp.to_dict()

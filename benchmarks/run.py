@@ -578,6 +578,30 @@ def case_study_throughput(repeat):
     return r
 
 
+def _results_error(a: dict, b: dict) -> float:
+    """Largest relative difference between two results tables' numbers (inf where any
+    other entry differs), the chunk index left out: chunks of other sizes stack the cases
+    otherwise, and LAPACK's and the kernels' rounding depends on where a matrix sits
+    (1e-16 on a peak, 1e-9 on where a flat peak lies, measured)."""
+    if a.keys() != b.keys():
+        return float("inf")
+    worst = 0.0
+    for k in a.keys() - {"chunk"}:
+        x, y = a[k], b[k]
+        if x == y:
+            continue
+        try:
+            xa, ya = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        except (TypeError, ValueError):
+            return float("inf")
+        if not np.array_equal(np.isnan(xa), np.isnan(ya)):
+            return float("inf")
+        ok = ~np.isnan(xa)
+        scale = np.maximum(np.abs(ya[ok]), 1e-300)
+        worst = max(worst, float(np.max(np.abs(xa[ok] - ya[ok]) / scale, initial=0.0)))
+    return worst
+
+
 def case_study_dask(tmp_dir, study, what):
     """The same study through a LocalCluster of two workers against local: the cluster's
     start-up timed apart, then the per-chunk overhead over perfect two-way scaling."""
@@ -590,7 +614,7 @@ def case_study_dask(tmp_dir, study, what):
     shutil.rmtree(out, ignore_errors=True)
     sweep(study, out / "warm.parquet", progress=False)  # warm-up, as for every baseline
     t0 = time.perf_counter()
-    sweep(study, out / "local.parquet", progress=False)
+    local = sweep(study, out / "local.parquet", progress=False)
     t_local = time.perf_counter() - t0
     t0 = time.perf_counter()
     with local_cluster(2) as (cluster, client):  # as sweep(workers=2) starts it
@@ -601,18 +625,20 @@ def case_study_dask(tmp_dir, study, what):
         client.run(evaluate_chunk, study.to_dict(), 0)
         t_warm = time.perf_counter() - t0
         t0 = time.perf_counter()
-        sweep(study, out / "dask.parquet", scheduler=cluster.scheduler_address,
-              progress=False, workers_write=True)  # the same file system, as --workers
+        dask = sweep(study, out / "dask.parquet", scheduler=cluster.scheduler_address,
+                     progress=False, workers_write=True)  # the same file system, as --workers
         t_dask = time.perf_counter() - t0
-    same = read_results(out / "dask.parquet") == read_results(out / "local.parquet")
+    err = _results_error(read_results(out / "dask.parquet"), read_results(out / "local.parquet"))
     shutil.rmtree(out, ignore_errors=True)
-    n = study.n_chunks
+    n = dask["chunks"]
+    sizes = (f"{n} chunks of {dask['chunk_size']} (sized from the measured cost; local "
+             f"{local['chunks']} of {local['chunk_size']})" if study.chunk_auto
+             else f"{n} chunks of {study.chunk_size}")
     return {"case": f"{what} through a Dask LocalCluster (2 workers), {study.n_cases:,} "
-                    f"cases, {n} chunks of {study.chunk_size}",
+                    f"cases, {sizes}",
             "ours_s": t_dask, "baseline": "the same sweep, scheduler local (one process)",
             "baseline_s": t_local, "ratio": t_local / t_dask,
-            "max_rel_error": 0.0 if same else float("inf"),
-            "cluster_start_s": t_start, "worker_warm_up_s": t_warm,
+            "max_rel_error": err, "cluster_start_s": t_start, "worker_warm_up_s": t_warm,
             "overhead_per_chunk_s": max(0.0, (t_dask - t_local / 2) / n),
             "local_cases_per_s": study.n_cases / t_local,
             "dask_cases_per_s": study.n_cases / t_dask}
@@ -686,7 +712,7 @@ def main(argv=None) -> int:
             replace(parse_study(STUDY_BENCH), chunk_size=50), "study (modes, peak)")),
         ("large study on Dask", lambda: case_study_dask(
             Path(args.out).parent / "bench-study",
-            replace(parse_study(STUDY_BENCH.replace("n = 50", "n = 5000")), chunk_size=2500),
+            replace(parse_study(STUDY_BENCH.replace("n = 50", "n = 5000")), chunk_auto=True),
             "study (modes, peak)")),
         ("seat study on Dask", lambda: case_study_dask(
             Path(args.out).parent / "bench-study", read_study(examples / "study-seat.toml"),

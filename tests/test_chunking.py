@@ -46,6 +46,12 @@ def test_the_size_rule():
     assert chunking.chunk_size_for(10**6, 1e-4, 2) == 10_000
     assert chunking.chunk_size_for(40_000, 1e-4, 2) == 5_000
     assert chunking.chunk_size_for(10, 5.0, 1) == 1  # a case of seconds: one a chunk
+    # on a cluster, as many chunks for every worker: 100,000 cases of 125 us would be 12.5
+    # chunks of a second; 14 of 7,143 cases, 7 a worker
+    assert chunking.chunk_size_for(100_000, 125e-6, 2) == 7_143
+    for n, workers in ((99_999, 2), (123_457, 3), (10**6, 4), (5_000, 2)):
+        c = chunking.chunk_size_for(n, 125e-6, workers)
+        assert -(-n // c) % workers == 0 and -(-n // c) >= chunking.CHUNKS_PER_WORKER * workers
     assert chunking.chunk_size_for(10**9, 1e-9, 1) == chunking.MAX_CHUNK
 
 

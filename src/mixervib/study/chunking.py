@@ -40,10 +40,14 @@ def per_case_seconds(study) -> float:
 
 def chunk_size_for(n_cases: int, per_case_s: float, workers: int) -> int:
     """Cases a chunk: :data:`TARGET_CHUNK_S` of work, and on ``workers`` > 1 at least
-    :data:`CHUNKS_PER_WORKER` chunks each."""
+    :data:`CHUNKS_PER_WORKER` chunks each, their number a multiple of ``workers`` so that
+    every worker gets as many (13 chunks on 2 workers leave one worker idle for the
+    last; 14 do not)."""
     c = TARGET_CHUNK_S / max(per_case_s, 1e-9)
     if workers > 1:
         c = min(c, n_cases / (CHUNKS_PER_WORKER * workers))
+        chunks = workers * math.ceil(n_cases / (workers * max(1.0, c)))
+        c = math.ceil(n_cases / chunks)  # (a study of fewer cases than that: one a chunk)
     return int(min(MAX_CHUNK, max(1, math.floor(c))))
 
 

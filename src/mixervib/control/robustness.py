@@ -237,13 +237,15 @@ def robustness(car: HalfCar, controller: IFFController, *, n: int = 1000, spread
     zeta = np.full(n, np.nan)
     red = np.full(n, np.nan)
     values = variant_values(car, n, spread, seed)
-    chunk = max(1, min(CHUNK, n // 10))
+    chunk = max(1, min(CHUNK, -(-n // 10)))
+    tenth = 1
     for start in range(0, n, chunk):
         part = slice(start, min(n, start + chunk))
         stable[part], zeta[part], red[part] = _stack(
             car, controller, {k: v[part] for k, v in values.items()}, part.stop - start)
-        if progress:
+        if progress and part.stop * 10 >= tenth * n:  # at every tenth, as before
             progress(part.stop, n)
+            tenth = part.stop * 10 // n + 1
     return RobustnessResult(controller, cases, n, float(spread), seed, stable, zeta, red,
                             tuple(car.varied()))
 

@@ -292,18 +292,51 @@ def test_augmented_plant_gives_the_spectral_routes_a_w(name, kmh):
     assert math.sqrt(aug.C_aw @ P @ aug.C_aw) == pytest.approx(exact, rel=0.025)
 
 
+def _lqr_weights(aug, rho):
+    cz = np.vstack([aug.C_aw, math.sqrt(rho) * aug.C_stroke, np.zeros_like(aug.C_aw)])
+    dz = np.array([[0.0], [math.sqrt(rho) * aug.D_stroke], [math.sqrt(FORCE_WEIGHT)]])
+    return cz.T @ cz, dz.T @ dz, cz.T @ dz
+
+
+def _are_residual(aug, Q, R, N, X):
+    r = (aug.A.T @ X + X @ aug.A - (X @ aug.Bu + N) @ np.linalg.solve(R, aug.Bu.T @ X + N.T)
+         + Q)
+    return np.abs(r).max() / max(np.abs(Q).max(), np.abs(X @ aug.A).max())
+
+
+@pytest.mark.parametrize("rho", [1e-2, 1e2, 1e5, 1e8])
+def test_riccati_solution_against_scipys(rho):
+    """Laub's Hamiltonian Schur method (comfort.lqr.riccati) on mixer-8x4's 117-state
+    plant against scipy's QZ of the extended pencil: a residual of the Riccati equation
+    below 1e-9 of its terms and never above scipy's (measured 1e-12 to 2e-10 against 6e-9
+    to 2e-6), X symmetric positive semi-definite, and the gains equal to scipy's to that
+    solver's own accuracy."""
+    from mixervib.comfort.lqr import riccati
+
+    aug = augmented(load_vehicle("mixer-8x4"), "seat", 60 / 3.6, class_level("C"))
+    Q, R, N = _lqr_weights(aug, rho)
+    X = riccati(aug.A, aug.Bu, Q, R, N)
+    ref = linalg.solve_continuous_are(aug.A, aug.Bu, Q, R, s=N)
+    ours, theirs = _are_residual(aug, Q, R, N, X), _are_residual(aug, Q, R, N, ref)
+    assert ours < 1e-9 and ours <= theirs
+    assert np.array_equal(X, X.T) and np.linalg.eigvalsh(X).min() > -1e-9 * np.abs(X).max()
+    K, K_ref = (np.linalg.solve(R, aug.Bu.T @ x + N.T) for x in (X, ref))
+    np.testing.assert_allclose(K, K_ref, rtol=0, atol=max(1e-8, 10 * theirs)
+                               * np.abs(K_ref).max())
+    assert np.linalg.eigvals(aug.A - aug.Bu @ K).real.max() < 0  # stabilising
+
+
 def test_lqr_gain_and_rms_by_independent_routes(m6):
-    """python-control's lqr against scipy's Riccati solver; the closed loop's Lyapunov
-    r.m.s. against an integral over frequency."""
+    """Our Riccati solution's gain against scipy's Riccati solver; the closed loop's
+    Lyapunov r.m.s. against an integral over frequency."""
     aug = augmented(m6, "seat", 60 / 3.6, class_level("C"))
     rho = 3000.0
     K, (aw, stroke, force) = lqr_leg(aug, rho)
-    cz = np.vstack([aug.C_aw, math.sqrt(rho) * aug.C_stroke, np.zeros_like(aug.C_aw)])
-    dz = np.array([[0.0], [math.sqrt(rho) * aug.D_stroke], [math.sqrt(FORCE_WEIGHT)]])
-    Q, R, N = cz.T @ cz, dz.T @ dz, cz.T @ dz
+    Q, R, N = _lqr_weights(aug, rho)
     X = linalg.solve_continuous_are(aug.A, aug.Bu, Q, R, s=N)
     K2 = np.linalg.solve(R, aug.Bu.T @ X + N.T)
-    np.testing.assert_allclose(K, K2, rtol=1e-6, atol=1e-9 * np.abs(K2).max())
+    np.testing.assert_allclose(K, K2, rtol=0, atol=max(1e-8, 10 * _are_residual(
+        aug, Q, R, N, X)) * np.abs(K2).max())
     Acl = aug.A - aug.Bu @ K
     w = np.geomspace(1e-2, 5e3, 6000)
     n = Acl.shape[0]
@@ -313,10 +346,12 @@ def test_lqr_gain_and_rms_by_independent_routes(m6):
     assert math.sqrt(ms) == pytest.approx(aw, rel=5e-3)
 
 
-@pytest.mark.parametrize("name,leg", [("mixer-6x4", "seat"), ("mixer-6x4", "cab_rear_mount"),
-                                      ("typical-halfcar", "seat")])
-def test_no_controller_beats_the_bound(name, leg):
-    b = lqr_bound(load_vehicle(name), leg=leg, road_class="C", speed_kmh=60.0, gain=20.0)
+@pytest.mark.parametrize("name,leg,kmh", [
+    ("mixer-6x4", "seat", 60.0), ("mixer-6x4", "cab_rear_mount", 60.0),
+    ("typical-halfcar", "seat", 60.0),
+    ("mixer-6x4", "cab_rear_mount", 30.0)])  # python-control's lqr gave no bound here
+def test_no_controller_beats_the_bound(name, leg, kmh):
+    b = lqr_bound(load_vehicle(name), leg=leg, road_class="C", speed_kmh=kmh, gain=20.0)
     d = b.to_dict()
     assert d["lqr"]["stroke_rms_m"] == pytest.approx(d["iff"]["stroke_rms_m"], rel=1e-3)
     assert d["lqr"]["a_w_rms"] < d["iff"]["a_w_rms"]

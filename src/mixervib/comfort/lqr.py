@@ -4,7 +4,7 @@ On the road of one ISO 8608 class at one speed, the driver's Wk-weighted seat
 acceleration a_w and the leg's stroke are random; a controller that knows the whole
 state (the truck's, the road's under the front tyres and what the rear tyres will meet)
 and minimises E[a_w^2 + rho stroke^2 + r F_a^2] is the LQR of the plant augmented with
-the road and the weighting (python-control's ``lqr``). With full state information no
+the road and the weighting (:func:`riccati`). With full state information no
 controller, linear or not, static or dynamic, does better for that cost: so at the stroke
 IFF needs, the LQR's a_w is the floor under every controller on that leg, IFF included.
 :func:`lqr_bound` finds the rho whose optimal leg has IFF's stroke and reports both.
@@ -32,7 +32,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import control
 import numpy as np
 from scipy import linalg, optimize, signal
 
@@ -181,13 +180,37 @@ def covariance(A, Bw, intensity):
     return linalg.solve_continuous_lyapunov(A, -intensity * (Bw @ Bw.T))
 
 
+def riccati(A, B, Q, R, S) -> np.ndarray:
+    """The stabilising solution X of A^T X + X A - (X B + S) R^-1 (B^T X + S^T) + Q = 0,
+    R positive definite: Laub's method, the stable invariant subspace [U11; U21] of the
+    Hamiltonian matrix from its ordered real Schur form, X = U21 U11^-1.
+
+    On this module's plants it is 3-6 times faster than scipy's
+    ``solve_continuous_are`` (a QZ of the extended pencil, which python-control's ``lqr``
+    calls) and more accurate: residuals of 1e-12 to 2e-10 of the equation's terms against
+    6e-9 to 2e-6 (``mixer-8x4``'s 117-state plant, rho over nine decades, measured; the
+    tests check the residual and the gain against scipy's)."""
+    n = A.shape[0]
+    Ri_St, Ri_Bt = np.linalg.solve(R, S.T), np.linalg.solve(R, B.T)
+    Ah = A - B @ Ri_St
+    H = np.block([[Ah, -B @ Ri_Bt], [-(Q - S @ Ri_St), -Ah.T]])
+    _, Z, stable = linalg.schur(H, sort="lhp")
+    U11, U21 = Z[:n, :n], Z[n:, :n]
+    if stable != n or np.linalg.cond(U11) > 1e12:
+        raise AnalysisInputError(f"the LQR's Riccati equation has no stabilising solution "
+                                 f"on this plant ({stable} stable of {2 * n} Hamiltonian "
+                                 "eigenvalues, needed half); no bound")
+    X = np.linalg.solve(U11.T, U21.T).T
+    return 0.5 * (X + X.T)
+
+
 def lqr_leg(aug: Augmented, rho: float):
     """The LQR gain for a_w^2 + rho stroke^2 + r F^2 and its closed loop's r.m.s. a_w
     (m/s^2), stroke (m) and force (N)."""
     cz = np.vstack([aug.C_aw, math.sqrt(rho) * aug.C_stroke, np.zeros_like(aug.C_aw)])
     dz = np.array([[0.0], [math.sqrt(rho) * aug.D_stroke], [math.sqrt(FORCE_WEIGHT)]])
-    K, _, _ = control.lqr(aug.A, aug.Bu, cz.T @ cz, dz.T @ dz, cz.T @ dz)
-    K = np.asarray(K)
+    Q, R, S = cz.T @ cz, dz.T @ dz, cz.T @ dz
+    K = np.linalg.solve(R, aug.Bu.T @ riccati(aug.A, aug.Bu, Q, R, S) + S.T)
     P = covariance(aug.A - aug.Bu @ K, aug.Bw, aug.intensity)
     c_st = aug.C_stroke - aug.D_stroke * K[0]
     ms = (aug.C_aw @ P @ aug.C_aw, c_st @ P @ c_st, K[0] @ P @ K[0])
@@ -301,18 +324,40 @@ def lqr_bound(car, *, leg: str = "seat", road_class: str = "C", speed_kmh: float
     error = math.sqrt(aug.C_aw @ P @ aug.C_aw) / passive[0] - 1
     scale = (passive[0] / max(passive[1], 1e-12)) ** 2  # rho that weighs both alike
 
-    def miss(log_rho):
-        return math.log(lqr_leg(aug, scale * 10.0**log_rho)[1][1] / iff[1])
+    legs: dict[float, tuple] = {}
 
-    lo, hi = -6.0, 6.0
-    if miss(lo) <= 0:  # even a free stroke stays under IFF's: the bound at rho -> 0
-        log_rho = lo
-    elif miss(hi) >= 0:
-        log_rho = hi
-    else:
-        log_rho = optimize.brentq(miss, lo, hi, xtol=1e-4)
+    def rms(log_rho):  # each weight's Riccati solve once
+        if log_rho not in legs:
+            legs[log_rho] = lqr_leg(aug, scale * 10.0**log_rho)[1]
+        return legs[log_rho]
+
+    front = tuple(rms(x)[:2] for x in FRONT_LOG_RHO)
+    log_rho = _matching_stroke(lambda x: math.log(rms(x)[1] / iff[1]))
     rho = scale * 10.0**log_rho
-    _, best = lqr_leg(aug, rho)
-    front = tuple(lqr_leg(aug, scale * 10.0**x)[1][:2] for x in np.linspace(-3, 3, 9))
-    return LQRBound(leg, road_class, float(speed_kmh), float(gain), passive, iff, best, rho,
-                    float(error), aug.A.shape[0], aug.pade_sections, front)
+    return LQRBound(leg, road_class, float(speed_kmh), float(gain), passive, iff,
+                    rms(log_rho), rho, float(error), aug.A.shape[0], aug.pade_sections, front)
+
+
+XTOL = 1e-7
+"""Brent's tolerance on log10 rho: the bound's numbers to about 1e-7 (at 1e-4 they moved
+by up to 6e-5 with the bracket)."""
+
+FRONT_LOG_RHO = tuple(np.linspace(-3.0, 3.0, 9))
+"""log10 of rho over its scale at the points of the bound's front."""
+
+
+def _matching_stroke(miss) -> float:
+    """log10 rho (over its scale) in [-6, 6] where ``miss``, the log of the optimal leg's
+    stroke over IFF's, falls through zero (the stroke falls as rho grows): bracketed by
+    the front's points, which are computed anyway, then Brent's method to :data:`XTOL`;
+    an end of the range when the stroke stays on one side of IFF's."""
+    xs = FRONT_LOG_RHO
+    m = [miss(x) for x in xs]
+    if m[0] < 0:  # below IFF's stroke already at the front's smallest rho
+        return -6.0 if miss(-6.0) <= 0 else optimize.brentq(miss, -6.0, xs[0], xtol=XTOL)
+    if m[-1] > 0:
+        return 6.0 if miss(6.0) >= 0 else optimize.brentq(miss, xs[-1], 6.0, xtol=XTOL)
+    i = next(k for k in range(len(xs) - 1) if m[k] >= 0 >= m[k + 1])
+    if m[i] == 0 or m[i + 1] == 0:
+        return xs[i] if m[i] == 0 else xs[i + 1]
+    return optimize.brentq(miss, xs[i], xs[i + 1], xtol=XTOL)

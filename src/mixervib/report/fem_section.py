@@ -64,12 +64,14 @@ def skipped_html(reason: str) -> str:
 def start_convergence(car, base_size_m: float, say, background: Executor) -> Future:
     """Start the convergence study's three meshes on ``background`` (a thread that waits for
     the processes that compute them: the same numbers as here, tested), so that this
-    process computes the rest of the report meanwhile."""
+    process computes the rest of the report meanwhile. Always in processes, even on one
+    core: gmsh keeps its model in global state, and this process meshes the default
+    truck at the same time."""
     from mixervib.fem.convergence import convergence
 
     return background.submit(convergence, car.params, base_size_m=base_size_m,
                              progress=lambda m: say("      FE convergence: " + m),
-                             workers=min(3, os.cpu_count() or 1))
+                             workers=min(3, max(2, os.cpu_count() or 1)))
 
 
 def fem_section(car, base_size_m: float = 0.14, n_modes: int = 16, say=None,

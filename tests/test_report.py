@@ -71,6 +71,24 @@ def parsed(report):
 
 
 @pytest.mark.skipif(not HAVE_FEM, reason="the fem extra is not installed")
+def test_the_convergence_study_runs_in_processes_even_on_one_core(monkeypatch, paper):
+    """The report meshes the default truck while the convergence study runs; gmsh keeps
+    its model in global state, so the study must not run in a thread of the same process,
+    even where there is one core."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from mixervib.fem import convergence as conv
+    from mixervib.report import fem_section
+
+    seen = {}
+    monkeypatch.setattr(conv, "convergence", lambda *a, **k: seen.update(k) or "done")
+    monkeypatch.setattr(fem_section.os, "cpu_count", lambda: 1)
+    with ThreadPoolExecutor(1) as background:
+        assert fem_section.start_convergence(paper, 0.3, print, background).result() == "done"
+    assert seen["workers"] >= 2
+
+
+@pytest.mark.skipif(not HAVE_FEM, reason="the fem extra is not installed")
 def test_a_truck_whose_fe_meshes_are_too_large_gets_its_report_without_them(tmp_path):
     """The typical preset's leaves (13-16 mm, meshed at half their thickness) would make
     the FE section's four meshes about 11 million tetrahedra: the report says so in place

@@ -194,3 +194,25 @@ def test_equally_near_poles_are_paired_by_one_rule_not_by_rounding():
         assert got[right].imag > 0 and got[1 - right].imag < 0 and got[2] == -5.0
     prev = np.array([-1.0 + 2j, -1.0 - 2j, -30.0 + 0j])  # no tie: nearest wins
     np.testing.assert_array_equal(_match(prev, prev[[2, 1, 0]] * 1.01), prev * 1.01)
+
+
+@pytest.mark.parametrize("sensor, leak", [("total", 0.0), ("total", 3.5), ("passive", 0.0),
+                                          ("passive", 1e3)])
+def test_affine_closed_loop_is_the_loop_bit_for_bit(sensor, leak):
+    """The root locus's A0 + g E equals the loop built by feedback_matrices at each gain to
+    the last bit, on the half-car's seat and a vehicle's cab leg, gains of both signs over
+    twenty decades."""
+    from mixervib.control.iff import closed_loop_affine, closed_loop_matrix, loop_matrices
+    from mixervib.vehicles import load_vehicle
+
+    gains = np.concatenate([[0.0], np.geomspace(1e-9, 1e11, 97), -np.geomspace(1e-3, 1e3, 7),
+                            np.random.default_rng(3).uniform(0, 500, 20)])
+    import mixervib as mv
+
+    for ss, leg in ((mv.HalfCar("typical").state_space(), "seat"),
+                    (load_vehicle("mixer-6x4").state_space(), "cab_rear_mount")):
+        lm = loop_matrices(ss, sensor, leg)
+        A0, E = closed_loop_affine(lm, leak)
+        assert np.count_nonzero(E) == np.count_nonzero(lm.b) + (lm.d != 0)
+        for g in gains:
+            assert np.array_equal(A0 + g * E, closed_loop_matrix(lm, float(g), leak)), g

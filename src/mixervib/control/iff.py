@@ -149,6 +149,18 @@ def closed_loop_matrix(lm: LoopMatrices, gain: float, leak_rad_s: float = 0.0) -
                              iff_controller(gain, leak_rad_s))[0]
 
 
+def closed_loop_affine(lm: LoopMatrices, leak_rad_s: float = 0.0
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """(A0, E) with ``closed_loop_matrix(lm, g, leak_rad_s) == A0 + g * E`` for every gain g,
+    bit for bit, for the root locus's thousands of gains (an add instead of the whole
+    loop). The IFF controller has no direct term, so the gain enters only the actuator's
+    column (-g b) and the integrator's corner (-omega_i - g d); both matrices come from
+    :func:`closed_loop_matrix` itself: A0 at g = 0, E the leak-free loop at g = 1 minus g
+    = 0 (exact: they differ only where the g = 0 entries are zero). Tested."""
+    A0 = closed_loop_matrix(lm, 0.0, leak_rad_s)
+    return A0, closed_loop_matrix(lm, 1.0) - closed_loop_matrix(lm, 0.0)
+
+
 def loop_zeros(lm: LoopMatrices, tol: float = 1e-9) -> np.ndarray:
     """Finite zeros of the sensor-over-actuator transfer function F / F_a, 1/s."""
     if abs(lm.d) > tol * max(1.0, np.abs(lm.c).max()):

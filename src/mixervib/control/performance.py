@@ -16,7 +16,7 @@ from mixervib.control.iff import (
     IFFController,
     check_leg,
     closed_loop,
-    closed_loop_matrix,
+    closed_loop_affine,
     iff_controller,
     loop_matrices,
 )
@@ -141,8 +141,8 @@ def mode_shifts(ss: StateSpace, controller: IFFController, n_gains: int = 80) ->
     g, sign = abs(controller.gain), np.sign(controller.gain) or 1.0
     gains = (np.concatenate([[0.0], np.geomspace(min(1e-3, g * 1e-3), g, n_gains)])
              if g > 0 else np.zeros(2))
-    branches = track(lambda x: closed_loop_matrix(lm, sign * x, controller.leak_rad_s),
-                     gains).branches
+    A0, E = closed_loop_affine(lm, controller.leak_rad_s)  # closed_loop_matrix, bit for bit
+    branches = track(lambda x: A0 + (sign * x) * E, gains).branches
     start, end = branches[:, 0], branches[:, -1]
     up = np.flatnonzero(start.imag > 1e-9 * np.maximum(1.0, np.abs(start)))
     up = up[np.argsort(np.abs(start[up]))]

@@ -14,7 +14,7 @@ import numpy as np
 from mixervib.control.iff import (
     GAIN_MAX,
     IFFController,
-    closed_loop_matrix,
+    closed_loop_affine,
     loop_matrices,
     loop_zeros,
 )
@@ -306,7 +306,8 @@ def root_locus(ss: StateSpace, *, sensor: str = "total", leak_rad_s: float = 0.0
                                  f"to {GAIN_MAX:g} rad/s")
     g_lo = min(1e-3, gain_max * 1e-6)
     gains = np.concatenate([[0.0], np.geomspace(g_lo, gain_max, n - 1)])
-    tracked = track(lambda g: closed_loop_matrix(lm, g, leak_rad_s), gains)
+    A0, E = closed_loop_affine(lm, leak_rad_s)  # closed_loop_matrix(lm, g), bit for bit
+    tracked = track(lambda g: A0 + g * E, gains)
     branches = tracked.branches
     zeros = loop_zeros(lm)
 

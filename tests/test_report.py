@@ -71,6 +71,21 @@ def parsed(report):
 
 
 @pytest.mark.skipif(not HAVE_FEM, reason="the fem extra is not installed")
+@pytest.mark.parametrize("command", ["report", "demo"])
+def test_a_base_size_too_fine_for_the_machine_is_refused_before_any_work(tmp_path, capsys,
+                                                                         command):
+    """--fem-base-size 0.05 m would make the FE section's meshes about 4 million
+    tetrahedra: one line naming the option, exit 2, nothing written."""
+    from mixervib.cli import main
+
+    out = tmp_path / "out"
+    assert main([command, "--fem-base-size", "0.05", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--fem-base-size = 0.05 m" in err[0] and "tetrahedra" in err[0]
+    assert not out.exists()
+
+
+@pytest.mark.skipif(not HAVE_FEM, reason="the fem extra is not installed")
 def test_the_convergence_study_runs_in_processes_even_on_one_core(monkeypatch, paper):
     """The report meshes the default truck while the convergence study runs; gmsh keeps
     its model in global state, so the study must not run in a thread of the same process,

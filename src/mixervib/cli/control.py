@@ -6,6 +6,7 @@ from mixervib.cli.comfort import road_class_option
 from mixervib.cli.common import emit, finite_or_none, load_model, save_plot, say, wrote
 from mixervib.cli.model import plot_option, speed_option
 from mixervib.cli.options import choice, flag, leg_option, number, out_dir
+from mixervib.errors import AnalysisInputError
 
 
 def _controller(args):
@@ -66,8 +67,26 @@ def cmd_report(args):
         car = model.car if model.vehicle is None else _preset_car(preset)
         path = write_report(car, args.out, preset=preset or model.preset or "custom",
                             n_robust=args.n_robust, progress=say(args),
-                            fem_base_size_m=args.fem_base_size)
+                            fem_base_size_m=_fem_base_size(args, car))
     emit(args, {"report": wrote(path)}, f"report: {path}", model)
+
+
+FEM_BASE_SIZE_M = 0.14
+
+
+def _fem_base_size(args, car) -> float:
+    """``--fem-base-size`` (m), or its default. One the user gave is refused, before any
+    work, where the FE section's meshes would be too large (without it, such a truck's
+    report leaves the section out and says why)."""
+    if args.fem_base_size is None or not hasattr(car, "params"):
+        return FEM_BASE_SIZE_M
+    from mixervib.report.fem_section import fem_available, too_large
+
+    reason = too_large(car, args.fem_base_size) if fem_available() else None
+    if reason:
+        raise AnalysisInputError(f"--fem-base-size = {args.fem_base_size:g} m: {reason}; "
+                                 "accepted: a coarser base size")
+    return args.fem_base_size
 
 
 def _preset_of(model) -> str | None:
@@ -94,9 +113,10 @@ def cmd_demo(args):
     model = load_model(args)
     preset = _preset_of(model)
     car = model.car if model.vehicle is None or preset is None else _preset_car(preset)
+    base = _fem_base_size(args, car) if not args.no_report else FEM_BASE_SIZE_M
     written = run_demo(car, args.out, preset=preset or model.preset or "custom",
                        progress=say(args), n_robust=args.n_robust,
-                       report=not args.no_report, fem_base_size_m=args.fem_base_size)
+                       report=not args.no_report, fem_base_size_m=base)
     for p in written:
         wrote(p)
     emit(args, {"outputs": [str(p) for p in written]},
@@ -119,8 +139,11 @@ def control_options(p):
 def _report_options(p):
     number(p, "--n-robust", unit="", default=1000, lo=1, hi=100_000, integer=True,
            help="Monte Carlo trucks in the robustness section", metavar="N")
-    number(p, "--fem-base-size", unit="m", default=0.14, lo=0.03, hi=1.0, metavar="M",
-           help="coarsest mesh size of the FE convergence study")
+    number(p, "--fem-base-size", unit="m", default=None, default_text="0.14", lo=0.03,
+           hi=1.0, metavar="M",
+           help="coarsest mesh size of the FE convergence study; one whose four meshes "
+                "would exceed 2,000,000 tetrahedra together is refused (at the default, "
+                "such a truck's report leaves its FE section out and says why)")
 
 
 def register(add):

@@ -17,8 +17,10 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import importlib
 import io
 import math
+import pkgutil
 import signal
 import tempfile
 from pathlib import Path
@@ -226,8 +228,22 @@ def _time_limit(seconds):
         signal.signal(signal.SIGALRM, old)
 
 
+@functools.cache
+def _import_everything():
+    """Every mixervib module imported before the heavy functions are patched. A module
+    first imported under the patch keeps the patched function for the rest of the process
+    (``from mixervib.fem.truck import truck_mesh`` binds it), and a later test in the same
+    worker would stop on it (it happened: the report's size check imports the convergence
+    study's module)."""
+    import mixervib
+
+    for m in pkgutil.walk_packages(mixervib.__path__, "mixervib."):
+        importlib.import_module(m.name)
+
+
 @pytest.fixture
 def patched():
+    _import_everything()
     _results_file()
     with contextlib.ExitStack() as stack:
         for target in HEAVY:
@@ -239,6 +255,7 @@ def patched():
 
 @pytest.fixture
 def heavy_patched():
+    _import_everything()
     with contextlib.ExitStack() as stack:
         for target in HEAVY:
             stack.enter_context(mock.patch(target, _reached))

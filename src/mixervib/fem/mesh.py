@@ -39,6 +39,7 @@ def check_elements(n: int, order: int = 1, what: str = "the mesh", detail: str =
             f"{allowed:,} (about {max_elements * 6.5e-6:.0f} GB of memory): a coarser mesh, "
             "less refinement" + (" or linear elements (--order 1)" if order == 2 else ""))
 
+
 @dataclass(frozen=True)
 class Material:
     """Isotropic linear elastic material: E (Pa), nu (-), rho (kg/m^3), strength (Pa)."""

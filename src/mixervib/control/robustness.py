@@ -91,9 +91,11 @@ def _stack(car, controller: IFFController, values: dict, n: int):
     A, B, C, D = state_matrices(mats, list(range(len(model.inputs))), np.array(rows))
     loop = feedback_matrices(A, B, C, D, ss.input_index(controller.actuator_input), 1,
                              iff_controller(np.full(n, controller.gain), controller.leak_rad_s))
-    active = Residues.of(loop[0], loop[1][:, :, roads], loop[2][:, :1], loop[3][:, :1][:, :, roads])
-    ev, V = active.ev, active.V
-    stable = stable_stack(loop[0], loop[1], ev, V, np.linalg.inv(V))
+    ev, V = np.linalg.eig(loop[0])
+    Vinv = np.linalg.inv(V)  # one decomposition for the verdict and the responses
+    stable = stable_stack(loop[0], loop[1], ev, V, Vinv)
+    active = Residues.of(loop[0], loop[1][:, :, roads], loop[2][:, :1],
+                         loop[3][:, :1][:, :, roads], ev=ev, V=V, Vinv=Vinv)
     zeta, red = np.full(n, np.nan), np.full(n, np.nan)
     if stable.any():
         omega, energy = batched_mode_energy(mats["M"][stable], mats["K"][stable])

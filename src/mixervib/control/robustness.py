@@ -200,18 +200,13 @@ class RobustnessResult(Result):
 
 
 def random_variants(params: HalfCarParams, n: int, spread: float, seed: int):
-    """``n`` trucks with every mass, stiffness and damping scaled by U(1 - spread, 1 + spread)."""
-    rng = np.random.default_rng(seed)
-    factors = rng.uniform(1 - spread, 1 + spread, size=(n, len(VARIED)))
+    """``n`` trucks with every mass, stiffness and damping scaled by U(1 - spread, 1 + spread)
+    (the draws of :func:`variant_values`), one parameter set at a time."""
+    values = _halfcar_values(params, n, spread, seed)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ImplausibleParameterWarning)
-        for row in factors:
-            changes = {name: getattr(params, name) * f for name, f in zip(VARIED, row,
-                                                                          strict=True)}
-            changes["m_C"] = params.m_C * row[VARIED.index("m_V")]
-            changes["J"] = max(changes["J"], 1.0001 * changes["m_C"] * (params.r_C**2
-                                                                       + params.L_C**2))
-            yield replace(params, **changes)
+        for k in range(n):
+            yield replace(params, **{name: float(v[k]) for name, v in values.items()})
 
 
 def robustness(car: HalfCar, controller: IFFController, *, n: int = 1000, spread: float = 0.3,
@@ -260,31 +255,30 @@ def variant_values(car, n: int, spread: float, seed: int) -> dict[str, np.ndarra
     """The values (name -> ``n`` values) of ``n`` trucks like ``car`` with every mass,
     stiffness and damping scaled by U(1 - spread, 1 + spread): the half-car's
     :data:`VARIED` (its concrete scaled with the vehicle's mass, its body's inertia kept
-    above the concrete's about G), a vehicle file's varied numbers. The same draws as
-    :func:`variants`."""
+    above the concrete's about G), a vehicle file's varied numbers. :func:`variants`
+    builds the same trucks one at a time."""
     if isinstance(car, HalfCar):
-        p = car.params
-        f = np.random.default_rng(seed).uniform(1 - spread, 1 + spread, size=(n, len(VARIED)))
-        values = {name: getattr(p, name) * f[:, k] for k, name in enumerate(VARIED)}
-        values["m_C"] = p.m_C * f[:, VARIED.index("m_V")]
-        values["J"] = np.maximum(values["J"], 1.0001 * values["m_C"] * (p.r_C**2 + p.L_C**2))
-        return values
+        return _halfcar_values(car.params, n, spread, seed)
     names, base = car.varied(), car.parameters()
     f = np.random.default_rng(seed).uniform(1 - spread, 1 + spread, size=(n, len(names)))
     return {name: base[name] * f[:, k] for k, name in enumerate(names)}
 
 
+def _halfcar_values(p: HalfCarParams, n: int, spread: float, seed: int) -> dict:
+    f = np.random.default_rng(seed).uniform(1 - spread, 1 + spread, size=(n, len(VARIED)))
+    values = {name: getattr(p, name) * f[:, k] for k, name in enumerate(VARIED)}
+    values["m_C"] = p.m_C * f[:, VARIED.index("m_V")]
+    values["J"] = np.maximum(values["J"], 1.0001 * values["m_C"] * (p.r_C**2 + p.L_C**2))
+    return values
+
+
 def variants(car, n: int, spread: float, seed: int):
-    """``n`` trucks like ``car`` with every mass, stiffness and damping scaled by U(1 -
-    spread, 1 + spread): the half-car's through :func:`random_variants` (its body's inertia
-    kept above its concrete's), a vehicle file's through its varied numbers."""
+    """The trucks of :func:`variant_values`, one at a time: a HalfCar of each parameter set
+    (:func:`random_variants`), or the vehicle file with each truck's values."""
     if isinstance(car, HalfCar):
         for p in random_variants(car.params, n, spread, seed):
             yield HalfCar(p)
         return
-    names = car.varied()
-    base = car.parameters()
-    rng = np.random.default_rng(seed)
-    factors = rng.uniform(1 - spread, 1 + spread, size=(n, len(names)))
-    for row in factors:
-        yield car.with_values({k: base[k] * f for k, f in zip(names, row, strict=True)})
+    values = variant_values(car, n, spread, seed)
+    for k in range(n):
+        yield car.with_values({name: v[k] for name, v in values.items()})

@@ -20,6 +20,9 @@ MAX_ELEMENTS = 2_000_000
 :data:`ELEMENT_COST`): meshing and solving the typical preset's 1.16 million took 7.6 GB
 (6.5 KB each, mostly gmsh's), so this is about 13 GB of this 24 GB machine."""
 
+GB_PER_ELEMENT = 6.5e-6
+"""Peak memory of a linear tetrahedron, GB (the typical preset's 1.16 million: 7.6 GB)."""
+
 ELEMENT_COST = {1: 1.0, 2: 10.0}
 """Memory of a tetrahedron of each order in linear ones, measured: ``fem static`` on the
 default truck (38,095 tetrahedra) peaked at 0.37 GB with order 1 and 2.69 GB with order 2
@@ -36,8 +39,8 @@ def check_elements(n: int, order: int = 1, what: str = "the mesh", detail: str =
         kind = "linear" if order == 1 else "quadratic"
         raise AnalysisInputError(
             f"{what} would have about {n:,} {kind} tetrahedra{detail}; accepted: at most "
-            f"{allowed:,} (about {max_elements * 6.5e-6:.0f} GB of memory): a coarser mesh, "
-            "less refinement" + (" or linear elements (--order 1)" if order == 2 else ""))
+            f"{allowed:,} (about {max_elements * GB_PER_ELEMENT:.0f} GB of memory): a coarser "
+            "mesh, less refinement" + (" or linear elements (--order 1)" if order == 2 else ""))
 
 
 @dataclass(frozen=True)

@@ -42,7 +42,8 @@ def too_large(car, base_size_m: float) -> str | None:
     from dataclasses import replace
 
     from mixervib.fem.convergence import LEVELS
-    from mixervib.fem.truck import MAX_ELEMENTS, TruckFEParams, predicted_elements
+    from mixervib.fem.mesh import GB_PER_ELEMENT, MAX_ELEMENTS
+    from mixervib.fem.truck import TruckFEParams, predicted_elements
 
     base = replace(TruckFEParams(), mesh_size_m=base_size_m)
     n = predicted_elements(car.params) + sum(predicted_elements(car.params, base, k)
@@ -51,7 +52,8 @@ def too_large(car, base_size_m: float) -> str | None:
         return None
     return (f"its four meshes (the default one and the convergence study's three from "
             f"{base_size_m:g} m) would have about {n:,} tetrahedra together, computed at once, "
-            f"and at most {MAX_ELEMENTS:,} (about {MAX_ELEMENTS * 6.5e-6:.0f} GB) are allowed; "
+            f"and at most {MAX_ELEMENTS:,} (about {MAX_ELEMENTS * GB_PER_ELEMENT:.0f} GB) are "
+            "allowed; "
             "the leaves are meshed at half their thickness. The default mesh alone: "
             "mixervib fem static, fem modes, fem compare")
 

@@ -386,8 +386,9 @@ def test_every_compiled_kernel_has_a_numpy_twin_that_agrees(paper, monkeypatch):
 
     assert set(kernels.TWINS) == {"modal_recursion", "second_order_frf", "window_peak",
                                   "residue_spectra", "residue_sums", "symmetric_eigvals",
-                                  "quiet_steps", "locate"}  # the last two:
-    # tests/test_switched_kernels; residue_sums: the test below
+                                  "quiet_steps", "locate", "grid_steps", "scaled_copy"}
+    # quiet_steps, locate: tests/test_switched_kernels; residue_sums, grid_steps and
+    # scaled_copy: the tests below
     for name, (compiled, twin) in kernels.TWINS.items():
         assert twin is not None, name
         assert kernels.chosen(name) is (compiled if compiled is not None else twin)
@@ -438,6 +439,40 @@ def test_residue_sums_and_their_bound_against_the_direct_sums():
         assert np.all(np.abs(H - exact) <= 1e-12 * exact_bound)
         assert np.all(bound >= exact_bound * (1 - 1e-14))
         assert np.all(bound <= np.sqrt(2) * exact_bound * (1 + 1e-14))
+
+
+def test_grid_steps_and_scaled_copy_against_numpy():
+    """The one-pass checks of a record: the grid's extreme steps equal numpy.diff's
+    (exactly), a NaN or an infinity anywhere is found (first, middle, last sample), and
+    the scaled copy equals numpy's product with the same finiteness verdict; compiled and
+    twin alike."""
+    from mixervib.linear import kernels
+
+    rng = np.random.default_rng(4)
+    t = np.cumsum(rng.uniform(0.9e-3, 1.1e-3, 10_001))
+    steps = np.diff(t)
+    for fn in kernels.TWINS["grid_steps"]:
+        if fn is None:
+            continue
+        assert fn(t) == (steps.min(), steps.max(), True)
+        assert fn(t[:2]) == (t[1] - t[0], t[1] - t[0], True)
+        for k in (0, 5_000, t.size - 1):
+            for bad in (np.nan, np.inf, -np.inf):
+                tb = t.copy()
+                tb[k] = bad
+                assert not fn(tb)[2]
+    u = rng.normal(size=5_000) * 1e3
+    for fn in kernels.TWINS["scaled_copy"]:
+        if fn is None:
+            continue
+        out = np.empty_like(u)
+        assert fn(u, -0.5, out)
+        np.testing.assert_array_equal(out, -0.5 * u)
+        for bad in (np.nan, np.inf):
+            ub = u.copy()
+            ub[-1] = bad
+            assert not fn(ub, 1.0, out)
+        assert not fn(np.full(3, 1e308), 10.0, np.empty(3))  # finite, overflowing
 
 
 def test_the_numpy_twins_run_the_whole_engine_without_numba():

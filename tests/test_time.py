@@ -137,5 +137,10 @@ def test_bad_inputs_to_simulate(paper):
         simulate(paper, t, {"road_front": np.full(t.size, np.nan)})
     with pytest.raises(AnalysisInputError, match="equally spaced"):
         simulate(paper, np.array([0.0, 0.1, 0.3]), {"road_front": np.zeros(3)})
+    for bad in (np.nan, np.inf):  # a NaN step passed every comparison of the old check
+        tb = t.copy()
+        tb[t.size // 2] = bad
+        with pytest.raises(AnalysisInputError, match="t_s has non-finite samples"):
+            simulate(paper, tb, {"road_front": np.zeros(t.size)})
     with pytest.raises(AnalysisInputError, match="bump length = -1"):
         signals.bump(0.1, -1.0, 10.0)

@@ -17,6 +17,7 @@ from scipy import linalg
 
 from mixervib.display import Result, esc, fmt
 from mixervib.errors import AnalysisInputError, lookup
+from mixervib.linear import kernels
 from mixervib.linear.frequency import _as_state_space, _names
 from mixervib.linear.inputs import input_terms
 from mixervib.linear.modal_time import check_method, choose_modal, modal_form, simulate_modal
@@ -170,20 +171,22 @@ class TimeResponse(Result):
         return time_plot(self, ax=ax, **kwargs)
 
 
-def _sample(signal, t: np.ndarray, name: str) -> np.ndarray:
-    if callable(signal):
-        u = np.asarray(signal(t), dtype=float)
-    else:
-        u = np.asarray(signal, dtype=float)
+def _sample(signal, t: np.ndarray, name: str, gain: float = 1.0,
+            out: np.ndarray | None = None) -> np.ndarray:
+    """The signal at the samples ``t`` times ``gain``, written into ``out`` where given;
+    one line where it has the wrong length or a non-finite sample (one compiled pass:
+    :func:`mixervib.linear.kernels.scaled_copy`)."""
+    u = np.asarray(signal(t) if callable(signal) else signal, dtype=float)
     if u.shape != t.shape:
         raise AnalysisInputError(
             f"input {name!r} has {u.size} samples; accepted: one per time sample ({t.size})"
         )
-    # the sum is finite for finite samples (barring overflow near 1e308, which the exact
-    # test below then rules on) and costs a quarter of an elementwise test
-    if not np.isfinite(u.sum()) and not np.all(np.isfinite(u)):
-        raise AnalysisInputError(f"input {name!r} has non-finite samples")
-    return u
+    out = np.empty(t.shape) if out is None else out
+    if not kernels.scaled_copy(np.ascontiguousarray(u), float(gain), out):
+        what = "non-finite samples" if not np.all(np.isfinite(u)) else \
+            f"samples that overflow when scaled by {gain:g}"
+        raise AnalysisInputError(f"input {name!r} has {what}")
+    return out
 
 
 def assemble_inputs(ss, t: np.ndarray, inputs: Mapping, speed_m_s: float | None = None,
@@ -198,21 +201,23 @@ def assemble_inputs(ss, t: np.ndarray, inputs: Mapping, speed_m_s: float | None 
     written = set()
     for name, signal in inputs.items():
         for idx, gain, delay in input_terms(ss, name, speed_m_s):
-            if delay == 0.0:
-                sampled = _sample(signal, t, name)
-            elif callable(signal):
-                sampled = _sample(signal, t - delay, name)
-            elif stream:
+            if delay != 0.0 and not callable(signal) and stream:
                 raise AnalysisInputError(
                     f"input {name!r} delays a tyre by {delay:g} s: in a stream give it as a "
                     "callable of time (s), or give the base inputs")
+            # the first signal into a row is written there, scaled (no zero pass)
+            out = None if idx in written or delay != 0.0 else u[idx]
+            if delay == 0.0:
+                sampled = _sample(signal, t, name, gain, out)
+            elif callable(signal):
+                sampled = _sample(signal, t - delay, name, gain)
             else:
-                sampled = np.interp(t - delay, t, _sample(signal, t, name), left=0.0)
+                sampled = gain * np.interp(t - delay, t, _sample(signal, t, name), left=0.0)
             if idx in written:
-                u[idx] += sampled if gain == 1.0 else gain * sampled
-            else:  # the first signal into a row is written, not added (no zero pass)
-                np.multiply(sampled, gain, out=u[idx])
-                written.add(idx)
+                u[idx] += sampled
+            elif out is None:
+                u[idx] = sampled
+            written.add(idx)
     for idx in set(range(len(ss.inputs))) - written:
         u[idx] = 0.0
     return u
@@ -295,10 +300,13 @@ def _checked_grid(t_s) -> tuple[np.ndarray, float]:
     t = np.asarray(t_s, dtype=float)
     if t.ndim != 1 or t.size < 2:
         raise AnalysisInputError("t_s must be a 1-D array of at least two samples, s")
+    t = np.ascontiguousarray(t)
     dt = float(t[1] - t[0])
-    steps = np.diff(t)
+    lo, hi, finite = kernels.grid_steps(t)  # one pass, nothing allocated
+    if not finite:
+        raise AnalysisInputError("t_s has non-finite samples; accepted: finite times, s")
     tol = 1e-9 * dt + 1e-12 * max(1.0, abs(t[-1]))
-    if dt <= 0 or steps.max() - dt > tol or dt - steps.min() > tol:
+    if dt <= 0 or hi - dt > tol or dt - lo > tol:
         raise AnalysisInputError("t_s must be equally spaced and increasing")
     return t, dt
 

@@ -13,7 +13,9 @@ else the twins.
 - :func:`residue_sums`: residue-form responses and their rounding bounds, many cases;
 - :func:`symmetric_eigvals`: eigenvalues of many small symmetric matrices (Jacobi);
 - :func:`quiet_steps`: the switched integrator's steps between events;
-- :func:`locate`: the first event inside a step of the switched integrator.
+- :func:`locate`: the first event inside a step of the switched integrator;
+- :func:`grid_steps`, :func:`scaled_copy`: a record's time grid and inputs checked in one
+  pass each.
 
 And one kernel generated per shape (:mod:`~mixervib.linear.kernels.generated`): the time
 response's recursion with every modal state a scalar, returned by
@@ -22,7 +24,7 @@ response's recursion with every modal state a scalar, returned by
 
 from __future__ import annotations
 
-from mixervib.linear.kernels import events, givens, jacobi, recursion, residue, switched
+from mixervib.linear.kernels import events, givens, jacobi, recursion, residue, signals, switched
 from mixervib.linear.kernels._numba import njit
 from mixervib.linear.kernels.generated import kernel_for as generated_recursion
 from mixervib.linear.kernels.givens import FRF_LANES, givens_pattern
@@ -40,6 +42,8 @@ TWINS = {
     "symmetric_eigvals": (jacobi.symmetric_eigvals_compiled, jacobi.symmetric_eigvals_numpy),
     "quiet_steps": (switched.quiet_steps_compiled, switched.quiet_steps_numpy),
     "locate": (events.locate_compiled, events.locate_numpy),
+    "grid_steps": (signals.grid_steps_compiled, signals.grid_steps_numpy),
+    "scaled_copy": (signals.scaled_copy_compiled, signals.scaled_copy_numpy),
 }
 """Each kernel's (compiled, numpy twin); the compiled one is None without numba."""
 
@@ -58,6 +62,8 @@ residue_sums = chosen("residue_sums")
 symmetric_eigvals = chosen("symmetric_eigvals")
 quiet_steps = chosen("quiet_steps")
 locate = chosen("locate")
+grid_steps = chosen("grid_steps")
+scaled_copy = chosen("scaled_copy")
 
 
 def available() -> bool:
@@ -66,6 +72,6 @@ def available() -> bool:
 
 
 __all__ = ["COMPILED", "FRF_LANES", "SPECTRA_BLOCK", "TWINS", "available", "chosen",
-           "generated_recursion", "givens_pattern", "locate", "modal_recursion", "quiet_steps",
-           "residue_spectra", "residue_sums", "second_order_frf", "symmetric_eigvals",
-           "window_peak"]
+           "generated_recursion", "givens_pattern", "grid_steps", "locate", "modal_recursion",
+           "quiet_steps", "residue_spectra", "residue_sums", "scaled_copy",
+           "second_order_frf", "symmetric_eigvals", "window_peak"]

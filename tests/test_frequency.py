@@ -149,3 +149,76 @@ def test_unknown_names(paper):
         frequency_response(paper, "road_frnt", "seat_disp", W)
     with pytest.raises(AnalysisInputError, match="needs a speed"):
         frequency_response(paper, "road", "seat_disp", W)
+
+
+def test_threads_split_the_grid_and_give_the_same_digits(monkeypatch):
+    """The second-order FRF on 1, 2 and 3 threads (spans of whole 32-frequency blocks,
+    at least 8 of them a thread) is the same bit for bit, and equals python-control;
+    the thread count follows MIXERVIB_THREADS, then OMP_NUM_THREADS, and a bad value is
+    one line naming the variable."""
+    from mixervib.linear.kernels import threads
+    from mixervib.vehicles import load_vehicle
+
+    ss = load_vehicle("mixer-8x4").state_space()
+    w = np.geomspace(1.0, 1.0e4, 1000)
+    got = {}
+    for n in (1, 2, 3):
+        monkeypatch.setenv("MIXERVIB_THREADS", str(n))
+        assert threads.thread_count() == n
+        parts = threads.spans(w.size, 32, 8)
+        assert len(parts) == min(n, 32 // 8) and parts[0][0] == 0 and parts[-1][1] == w.size
+        assert all(b == c for (_, b), (c, _) in zip(parts[:-1], parts[1:], strict=True))
+        assert all(a % 32 == 0 for a, _ in parts)
+        got[n] = frequency_response(ss, list(ss.inputs), list(ss.outputs), w).H
+    assert np.array_equal(got[1], got[2]) and np.array_equal(got[1], got[3])
+    full = ss.select(outputs=[o for o, d in zip(ss.outputs, ss.D_dot, strict=True)
+                              if not d.any()])
+    ref = control.frequency_response(full.to_control(), w).complex
+    rows = [ss.outputs.index(o) for o in full.outputs]
+    assert np.abs(got[2][rows] - ref).max() <= 1e-12 * np.abs(ref).max()
+    assert threads.spans(100, 32, 8) == [(0, 100)]  # too small to split
+    monkeypatch.delenv("MIXERVIB_THREADS")
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")
+    assert threads.thread_count() == 1
+    for bad in ("0", "two"):
+        monkeypatch.setenv("MIXERVIB_THREADS", bad)
+        with pytest.raises(AnalysisInputError, match=f"MIXERVIB_THREADS = '{bad}'; accepted"):
+            threads.thread_count()
+
+
+def test_a_failing_span_raises_after_every_span_ended():
+    from mixervib.linear.kernels import threads
+
+    done = []
+
+    def fn(a, b):
+        if a == 0:
+            raise ValueError("first span")
+        done.append((a, b))
+
+    with pytest.raises(ValueError, match="first span"):
+        threads.run(fn, [(0, 1), (1, 2), (2, 3)])
+    assert sorted(done) == [(1, 2), (2, 3)]
+
+
+def test_a_stack_decomposed_and_summed_on_threads_equals_one_thread(monkeypatch):
+    """The stacked residue form (the variants' FRF, the study's closed loops) split over
+    two threads, against the same on one: the eigen-decomposition per variant and the
+    residue sums with their guard agree to rounding, and against the direct solve."""
+    from mixervib.linear.batch import batched_frf
+
+    rng = np.random.default_rng(7)
+    nv, n = 300, 8
+    A = rng.normal(size=(nv, n, n)) - 4.0 * np.eye(n)
+    B, C = rng.normal(size=(nv, n, 2)), rng.normal(size=(nv, 3, n))
+    D = np.zeros((nv, 3, 2))
+    w = np.geomspace(0.1, 100.0, 50)
+    got = {}
+    for k in ("1", "2"):
+        monkeypatch.setenv("MIXERVIB_THREADS", k)
+        got[k] = batched_frf(A, B, C, D, w)
+    scale = np.abs(got["1"]).max(axis=-1, keepdims=True)
+    assert np.abs(got["1"] - got["2"]).max() / scale.min() < 1e-12
+    direct = np.einsum("von,vwnm->vomw", C, np.linalg.solve(
+        1j * w[None, :, None, None] * np.eye(n) - A[:, None], B[:, None].astype(complex)))
+    assert np.abs(got["2"] - direct).max() / scale.min() < 1e-9

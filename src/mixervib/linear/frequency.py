@@ -12,6 +12,7 @@ from mixervib.display import Result, esc, fmt
 from mixervib.errors import AnalysisInputError, lookup
 from mixervib.linear import kernels
 from mixervib.linear.inputs import input_terms
+from mixervib.linear.kernels import threads
 from mixervib.linear.modal_time import check_method, choose_modal
 from mixervib.linear.residues import Residues
 from mixervib.linear.statespace import StateSpace
@@ -20,6 +21,7 @@ from mixervib.plotting.frequency import bode
 KERNEL_RANGE = 1e150  # largest |K|, w |C|, w^2 |M| whose squares stay finite
 PEAK_PROMINENCE = 1e-6  # relative: far above rounding (1e-12), far below any resonance
 OMEGA_RANGE = (1.0e-6, 1.0e8)  # rad/s: a log grid's accepted span (1e-7 Hz to 16 MHz)
+FRF_BLOCKS_PER_THREAD = 8  # a thread's frequencies at least (32 each): 0.1 ms of work
 
 
 def log_grid(w_min: float, w_max: float, n: int) -> np.ndarray:
@@ -65,9 +67,13 @@ def _second_order_solve(so, inputs: list[str], outputs: list[str], w: np.ndarray
     matrices = [np.ascontiguousarray(a, dtype=float)
                 for a in (so.K, so.C, so.M, so.F0[:, ii], so.F1[:, ii])]
     pairs = kernels.givens_pattern((so.K != 0) | (so.C != 0) | (so.M != 0))
-    kernels.second_order_frf(*matrices, pairs, out, row, order, coef,
-                             np.ascontiguousarray(w, dtype=float),
-                             H.view(float).reshape(H.shape + (2,)), bad)
+    w, Hv = np.ascontiguousarray(w, dtype=float), H.view(float).reshape(H.shape + (2,))
+
+    def span(a, b):  # each thread its own frequencies and its own slice of H
+        kernels.second_order_frf(*matrices, pairs, out, row, order, coef, w[a:b],
+                                 Hv[:, :, a:b], bad[a:b])
+
+    threads.run(span, threads.spans(w.size, kernels.FRF_LANES, FRF_BLOCKS_PER_THREAD))
     if bad.any():
         raise AnalysisInputError(
             f"omega = {float(w[np.argmax(bad)]):g} rad/s is a pole of the undamped "

@@ -18,6 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from mixervib.linear import kernels
+from mixervib.linear.kernels import threads
+
+VARIANTS_PER_THREAD = 64  # a stack's decomposition is split over threads from 2 x this
 
 GUARD = 1e-9
 """The relative rounding error the fast paths promise; beyond it, the direct solve."""
@@ -42,6 +45,26 @@ def equilibrated_cond(V, Vinv=None) -> np.ndarray:
     else:
         inv2 = np.einsum("...i,...ij,...j->...", c2, _abs2(Vinv), r2)
     return np.sqrt(V.shape[-1] * inv2)  # ||W||_F^2 = n: unit columns
+
+
+def decomposed(A):
+    """(eigenvalues, V, V^-1) of a matrix or a stack; a stack of at least twice
+    :data:`VARIANTS_PER_THREAD` is split over the machine's threads
+    (:mod:`mixervib.linear.kernels.threads`: LAPACK releases the GIL), the arrays complex."""
+    if A.ndim < 3 or len(threads.spans(A.shape[0], 1, VARIANTS_PER_THREAD)) < 2:
+        ev, V = np.linalg.eig(A)
+        return ev, V, np.linalg.inv(V)
+    n = A.shape[-1]
+    ev = np.empty(A.shape[:-1], dtype=complex)
+    V = np.empty(A.shape, dtype=complex)
+    Vinv = np.empty(A.shape, dtype=complex)
+
+    def span(a, b):
+        ev[a:b], V[a:b] = np.linalg.eig(A[a:b])
+        Vinv[a:b] = np.linalg.inv(V[a:b]) if n else V[a:b]
+
+    threads.run(span, threads.spans(A.shape[0], 1, VARIANTS_PER_THREAD))
+    return ev, V, Vinv
 
 
 def _abs2(a):
@@ -80,7 +103,9 @@ class Residues:
     def of(cls, A, B, C, D, ev=None, V=None, Vinv=None, cond=None) -> Residues:
         """The residue form of x' = A x + B u, y = C x + D u (stacks allowed); a known
         eigen-decomposition (``ev``, ``V``, ``Vinv``, ``cond``) is reused."""
-        if ev is None:
+        if ev is None and Vinv is None:
+            ev, V, Vinv = decomposed(A)
+        elif ev is None:
             ev, V = np.linalg.eig(A)
         Vinv = np.linalg.inv(V) if Vinv is None else Vinv
         if cond is None:
@@ -117,11 +142,14 @@ class Residues:
         nv, p, m, n = per_input.shape
         H = np.empty((nv, p * m, w.shape[1]), dtype=complex)
         bound = np.empty(H.shape)
-        kernels.residue_sums(np.ascontiguousarray(st.ev, dtype=complex),
-                             np.ascontiguousarray(per_input.reshape(nv, p * m, n),
-                                                  dtype=complex),
-                             np.ascontiguousarray(w), H.view(float).reshape(H.shape + (2,)),
-                             bound)
+        ev = np.ascontiguousarray(st.ev, dtype=complex)
+        terms = np.ascontiguousarray(per_input.reshape(nv, p * m, n), dtype=complex)
+        w, Hv = np.ascontiguousarray(w), H.view(float).reshape(H.shape + (2,))
+
+        def span(a, b):  # each thread its own variants
+            kernels.residue_sums(ev[a:b], terms[a:b], w[a:b], Hv[a:b], bound[a:b])
+
+        threads.run(span, threads.spans(nv, 1, VARIANTS_PER_THREAD))
         H = H.reshape(nv, p, m, -1)
         if guard and st.A is not None:
             H = st._guarded(H, bound.reshape(H.shape), w, rows)

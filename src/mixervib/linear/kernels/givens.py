@@ -139,15 +139,15 @@ def _back_substitute_py(Zr, Zi, Xr, Xi, cg, sr, singular_at, k0, nb):  # pragma:
                 Xi[c, j, lane] = xr * sr[lane] + xi * cg[lane]
 
 
-def _outputs_py(Xr, Xi, wl, nz_out, nz_row, nz_order, nz_coef, acc, fr, fi, H, k0,
+def _outputs_py(Xr, Xi, wl, nz_out, nz_row, nz_order, nz_coef, ar, ai, fr, fi, H, k0,
                 nb):  # pragma: no cover - compiled
-    """The outputs sum coef s^order X[row] over the output maps' nonzeros, into H."""
+    """The outputs sum coef s^order X[row] over the output maps' nonzeros, into H. The
+    sums' real and imaginary parts in arrays of their own (``ar``, ``ai``: outputs,
+    inputs, lanes) and each row taken as a slice before its lane loop: the compiler then
+    vectorises the lanes (twice as fast as one array of both parts indexed in the loop)."""
     n_out, b, L = H.shape[0], Xr.shape[1], wl.shape[0]
-    for o in range(n_out):
-        for j in range(b):
-            for lane in range(L):
-                acc[o, j, 0, lane] = 0.0
-                acc[o, j, 1, lane] = 0.0
+    ar[:] = 0.0
+    ai[:] = 0.0
     for lane in range(L):  # s^0, s^1 = j w, s^2 = -w^2
         fr[1, lane] = 0.0
         fi[1, lane] = wl[lane]
@@ -155,19 +155,25 @@ def _outputs_py(Xr, Xi, wl, nz_out, nz_row, nz_order, nz_coef, acc, fr, fi, H, k
     for e in range(nz_out.shape[0]):
         o = nz_out[e]
         d = nz_row[e]
-        order = nz_order[e]
         cf = nz_coef[e]
+        f_r = fr[nz_order[e]]
+        f_i = fi[nz_order[e]]
         for j in range(b):
+            x_r = Xr[d, j]
+            x_i = Xi[d, j]
+            a_r = ar[o, j]
+            a_i = ai[o, j]
             for lane in range(L):
-                xr = Xr[d, j, lane]
-                xi = Xi[d, j, lane]
-                acc[o, j, 0, lane] += cf * (fr[order, lane] * xr - fi[order, lane] * xi)
-                acc[o, j, 1, lane] += cf * (fr[order, lane] * xi + fi[order, lane] * xr)
+                a_r[lane] += cf * (f_r[lane] * x_r[lane] - f_i[lane] * x_i[lane])
+                a_i[lane] += cf * (f_r[lane] * x_i[lane] + f_i[lane] * x_r[lane])
     for o in range(n_out):
         for j in range(b):
+            h = H[o, j]
+            a_r = ar[o, j]
+            a_i = ai[o, j]
             for lane in range(nb):
-                H[o, j, k0 + lane, 0] = acc[o, j, 0, lane]
-                H[o, j, k0 + lane, 1] = acc[o, j, 1, lane]
+                h[k0 + lane, 0] = a_r[lane]
+                h[k0 + lane, 1] = a_i[lane]
 
 
 _load, _triangularise, _back_substitute, _outputs = inlined(
@@ -192,7 +198,8 @@ def _second_order_frf(K, C, M, F0, F1, pairs, nz_out, nz_row, nz_order, nz_coef,
     cg = np.empty(L)
     sr = np.empty(L)
     si = np.empty(L)
-    acc = np.empty((H.shape[0], b, 2, L))
+    ar = np.empty((H.shape[0], b, L))
+    ai = np.empty((H.shape[0], b, L))
     fr = np.zeros((3, L))
     fi = np.zeros((3, L))
     for lane in range(L):
@@ -205,7 +212,7 @@ def _second_order_frf(K, C, M, F0, F1, pairs, nz_out, nz_row, nz_order, nz_coef,
         _load(K, C, M, F0, F1, w, k0, nb, wl, Zr, Zi, Xr, Xi)
         _triangularise(Zr, Zi, Xr, Xi, pairs, cg, sr, si)
         _back_substitute(Zr, Zi, Xr, Xi, cg, sr, singular_at, k0, nb)
-        _outputs(Xr, Xi, wl, nz_out, nz_row, nz_order, nz_coef, acc, fr, fi, H, k0, nb)
+        _outputs(Xr, Xi, wl, nz_out, nz_row, nz_order, nz_coef, ar, ai, fr, fi, H, k0, nb)
 
 
 # an exact zero on R's diagonal (an undamped pole on the grid) is flagged for the caller

@@ -1,0 +1,74 @@
+"""The machine's cores for the kernels that release the GIL: how many threads a call may
+use, the spans of its work each thread takes, and running them.
+
+The compiled kernels are ``nogil``, so a frequency grid cut into spans runs on every core
+of one process with no copy (each thread writes its own slice of the result). The
+number of threads is ``MIXERVIB_THREADS`` where set, else ``OMP_NUM_THREADS`` where set
+(Dask's workers and most batch schedulers set it to 1, so a study in processes does not
+oversubscribe the machine), else the cores this process may run on. A call too small to
+amortise a thread's start (``min_units`` units a thread) stays on the calling thread.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
+
+from mixervib.errors import AnalysisInputError
+
+_POOL: dict = {}
+_LOCK = threading.Lock()
+
+
+def thread_count() -> int:
+    """The threads a kernel may use (see the module docstring); at least 1."""
+    for name in ("MIXERVIB_THREADS", "OMP_NUM_THREADS"):
+        raw = os.environ.get(name, "").strip()
+        if raw:
+            try:
+                value = int(raw)
+            except ValueError:
+                value = 0
+            if value < 1:
+                raise AnalysisInputError(f"{name} = {raw!r}; accepted: a whole number >= 1")
+            return value
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def spans(n: int, unit: int, min_units: int) -> list[tuple[int, int]]:
+    """range(n) cut into at most :func:`thread_count` contiguous spans, each a whole
+    number of ``unit`` items (the last one shorter) and at least ``min_units`` units."""
+    units = -(-n // unit)
+    parts = max(1, min(thread_count(), units // max(1, min_units)))
+    per = -(-units // parts)
+    cuts = [min(n, k * per * unit) for k in range(parts + 1)]
+    return [(a, b) for a, b in zip(cuts[:-1], cuts[1:], strict=True) if b > a]
+
+
+def run(fn, parts: list[tuple[int, int]]) -> None:
+    """fn(a, b) for every span, the first on this thread and the rest in a pool of
+    threads; the first exception raised is raised here, after every span has ended."""
+    if len(parts) <= 1:
+        for a, b in parts:
+            fn(a, b)
+        return
+    futures = [_pool(len(parts) - 1).submit(fn, a, b) for a, b in parts[1:]]
+    try:
+        fn(*parts[0])
+    finally:
+        errors = [f.exception() for f in futures]
+    for err in errors:
+        if err is not None:
+            raise err
+
+
+def _pool(size: int) -> ThreadPoolExecutor:
+    """One pool per size, made on first use and kept (a thread's start costs ~50 us)."""
+    with _LOCK:
+        if size not in _POOL:
+            _POOL[size] = ThreadPoolExecutor(size, thread_name_prefix="mixervib-kernel")
+        return _POOL[size]

@@ -3,7 +3,11 @@
 Prints one table and writes ``{"rows": [{"case", "ours_s", "baseline", "baseline_s",
 "ratio", "max_rel_error", ...}], "fem_timings": [...], "roofs", "thread_pools"}`` to
 ``--out``. BLAS is pinned to one thread (environment before numpy loads, then
-threadpoolctl, whose report is printed and saved); every timing is the median of
+threadpoolctl, whose report is printed and saved); mixervib's own threads (the FRF's
+frequency blocks and a stack's variants, :mod:`mixervib.linear.kernels.threads`) use the
+machine's cores, as they do for a user (``MIXERVIB_THREADS``, set here since
+``OMP_NUM_THREADS=1`` would otherwise pin them too; the FRF rows also time one thread);
+every timing is the median of
 repeated runs after a warm-up, in this one process, with the spread (min to max).
 """
 
@@ -13,8 +17,10 @@ import os
 
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ[_var] = "1"
+os.environ.setdefault("MIXERVIB_THREADS", str(len(os.sched_getaffinity(0))))
 
 import argparse  # noqa: E402
+import contextlib  # noqa: E402
 import json  # noqa: E402
 import statistics  # noqa: E402
 import subprocess  # noqa: E402
@@ -184,11 +190,35 @@ def case_frf(car, repeat):
     w = np.geomspace(1.0, 1.0e4, 2000)
     ours = timed(lambda: mv.frequency_response(ss, list(ss.inputs), list(ss.outputs), w).H,
                  repeat)
+    with _one_thread():
+        one = timed(lambda: mv.frequency_response(ss, list(ss.inputs), list(ss.outputs),
+                                                  w).H, repeat)
     sys_c = ss.to_control()
     base = timed(lambda: control.frequency_response(sys_c, w).complex, repeat)
     return row(f"FRF of the {_label(car)}, all {len(ss.inputs)} inputs to all "
                f"{len(ss.outputs)} outputs, 2,000 frequencies", ours,
-               "control.frequency_response", base, rel_error(ours[3], base[3]))
+               "control.frequency_response", base, rel_error(ours[3], base[3]),
+               threads=_threads(), one_thread_s=one[0], one_thread_ratio=base[0] / one[0])
+
+
+def _threads() -> int:
+    from mixervib.linear.kernels.threads import thread_count
+
+    return thread_count()
+
+
+@contextlib.contextmanager
+def _one_thread():
+    """mixervib's kernels on one thread for the block (the rows' second figure)."""
+    saved = os.environ.get("MIXERVIB_THREADS")
+    os.environ["MIXERVIB_THREADS"] = "1"
+    try:
+        yield
+    finally:
+        if saved is None:
+            del os.environ["MIXERVIB_THREADS"]
+        else:
+            os.environ["MIXERVIB_THREADS"] = saved
 
 
 def _variant_values(car, names, n, seed):
@@ -228,6 +258,8 @@ def case_frf_variants(car, n_variants, repeat):
         return batched_frf(*state_matrices(mats, inputs, out), w)[:, 0, 0, :]
 
     ours = timed(ours_fn, repeat)
+    with _one_thread():
+        one = timed(ours_fn, repeat)
     systems = [car.with_values({k: float(v[i]) for k, v in values.items()})
                .state_space().select(inputs=[first], outputs=["seat_acc"]).to_control()
                for i in range(n_variants)]
@@ -235,7 +267,8 @@ def case_frf_variants(car, n_variants, repeat):
                                    for s in systems]), 1)
     return row(f"FRF of {n_variants:,} {_label(car)} variants ({len(values)} parameters), 500 "
                "frequencies, seat output (assembly included in ours)", ours,
-               "loop of control.frequency_response", base, rel_error(ours[3], base[3]))
+               "loop of control.frequency_response", base, rel_error(ours[3], base[3]),
+               threads=_threads(), one_thread_s=one[0], one_thread_ratio=base[0] / one[0])
 
 
 def case_modes_variants(car, n_variants, repeat):
@@ -762,6 +795,9 @@ def main(argv=None) -> int:
                   f"{hw['flops_per_step']} flops, {hw['bytes_per_step']} bytes a step)")
         elif "steps_per_s" in r:
             print(f"    {r['steps_per_s'] / 1e6:.2f} million steps/s")
+        if "one_thread_s" in r:
+            print(f"    on {r['threads']} threads; on one: {r['one_thread_s']:.4f} s, "
+                  f"{r['one_thread_ratio']:.1f}x")
     print(f"roofs measured on this machine: {roofs['flops_per_s'] / 1e9:.1f} Gflop/s "
           f"(one core, BLAS), {roofs['bytes_per_s'] / 1e9:.1f} GB/s (copy)")
     print("running the FE timings ...", file=sys.stderr, flush=True)

@@ -323,8 +323,10 @@ def test_dask_workers_warm_up_once_and_write_their_own_parts(tmp_path):
 
 def test_the_local_cluster_s_workers_run_without_malloc_trim_or_profiler(monkeypatch):
     """sweep(workers=N)'s settings: the nanny's MALLOC_TRIM_THRESHOLD_ (which pins glibc's
-    mmap threshold: 19 % a chunk, docs/studies.md) is not in a worker's environment, and
-    Dask's sampling profiler is off there; Dask's own default sets both. Either way this
+    mmap threshold: 19 % a chunk, docs/studies.md) is not in a worker's environment,
+    and Dask's sampling profiler is off there; Dask's own default sets both. Each worker
+    runs the kernels on one thread whatever MIXERVIB_THREADS this process has (the
+    nanny's argument, not a setting). Either way this
     process's environment is as it was once the cluster closes (the nanny writes its
     workers' variables into it)."""
     pytest.importorskip("distributed")
@@ -333,13 +335,17 @@ def test_the_local_cluster_s_workers_run_without_malloc_trim_or_profiler(monkeyp
     from mixervib.study.dask_plugin import LOCAL_CLUSTER_CONFIG
 
     monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    monkeypatch.setenv("MIXERVIB_THREADS", "2")  # this process's: the workers take 1
     before = dict(os.environ)
 
     def worker_settings():
-        return (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
-                dask.config.get("distributed.worker.profile.enabled"))
+        from mixervib.linear.kernels.threads import thread_count
 
-    for config, want in ((LOCAL_CLUSTER_CONFIG, (None, False)), ({}, ("65536", True))):
+        return (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
+                dask.config.get("distributed.worker.profile.enabled"), thread_count())
+
+    for config, want in ((LOCAL_CLUSTER_CONFIG, (None, False, 1)),
+                         ({}, ("65536", True, 1))):
         with _local_cluster(1, config=config) as (_, client):
             got = list(client.run(worker_settings).values())
         assert got == [want]

@@ -49,6 +49,12 @@ LOCAL_CLUSTER_CONFIG = {
 }
 """The Dask settings of the LocalCluster that ``workers=`` starts."""
 
+WORKER_ENV = {"MIXERVIB_THREADS": "1"}
+"""A worker process's own variables (the nanny's argument, which takes precedence over
+this process's environment): one kernel thread (:mod:`mixervib.linear.kernels.threads`),
+the workers being the study's parallelism; a MIXERVIB_THREADS inherited from this process
+would otherwise win over the nanny's OMP_NUM_THREADS=1 and oversubscribe the cores."""
+
 
 @contextlib.contextmanager
 def local_cluster(n_workers: int, config: dict = LOCAL_CLUSTER_CONFIG):
@@ -65,7 +71,7 @@ def local_cluster(n_workers: int, config: dict = LOCAL_CLUSTER_CONFIG):
     try:
         with dask.config.set(config), LocalCluster(
                 n_workers=n_workers, threads_per_worker=1, processes=True,
-                dashboard_address=None) as cluster, Client(cluster) as client:
+                dashboard_address=None, env=WORKER_ENV) as cluster, Client(cluster) as client:
             yield cluster, client
     finally:
         for key in set(os.environ) - set(saved):

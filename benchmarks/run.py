@@ -636,8 +636,11 @@ def _results_error(a: dict, b: dict) -> float:
 
 
 def case_study_dask(tmp_dir, study, what):
-    """The same study through a LocalCluster of two workers against local: the cluster's
-    start-up timed apart, then the per-chunk overhead over perfect two-way scaling."""
+    """The same study through a LocalCluster of two workers (one kernel thread each)
+    against local on one kernel thread (the single-process, single-core run the scaling is
+    measured from): the cluster's start-up timed apart, then the per-chunk overhead over
+    perfect two-way scaling. Local with the kernels on every core (the stacks' threads,
+    a user's default) is timed too: on a 2-core machine it is Dask's rival."""
     import shutil
 
     from mixervib.study.dask_plugin import local_cluster
@@ -647,8 +650,12 @@ def case_study_dask(tmp_dir, study, what):
     shutil.rmtree(out, ignore_errors=True)
     sweep(study, out / "warm.parquet", progress=False)  # warm-up, as for every baseline
     t0 = time.perf_counter()
-    local = sweep(study, out / "local.parquet", progress=False)
-    t_local = time.perf_counter() - t0
+    sweep(study, out / "threaded.parquet", progress=False)
+    t_threaded = time.perf_counter() - t0
+    with _one_thread():
+        t0 = time.perf_counter()
+        local = sweep(study, out / "local.parquet", progress=False)
+        t_local = time.perf_counter() - t0
     t0 = time.perf_counter()
     with local_cluster(2) as (cluster, client):  # as sweep(workers=2) starts it
         t_start = time.perf_counter() - t0
@@ -669,7 +676,9 @@ def case_study_dask(tmp_dir, study, what):
              else f"{n} chunks of {study.chunk_size}")
     return {"case": f"{what} through a Dask LocalCluster (2 workers), {study.n_cases:,} "
                     f"cases, {sizes}",
-            "ours_s": t_dask, "baseline": "the same sweep, scheduler local (one process)",
+            "ours_s": t_dask, "baseline": "the same sweep, scheduler local (one process, "
+                                          "one kernel thread)",
+            "local_threaded_s": t_threaded, "threads": _threads(),
             "baseline_s": t_local, "ratio": t_local / t_dask,
             "max_rel_error": err, "cluster_start_s": t_start, "worker_warm_up_s": t_warm,
             "overhead_per_chunk_s": max(0.0, (t_dask - t_local / 2) / n),
@@ -775,6 +784,9 @@ def main(argv=None) -> int:
                   f"scaling; cluster start {r['cluster_start_s']:.1f} s, workers' first "
                   f"chunk (imports, compiled kernels) {r['worker_warm_up_s']:.1f} s "
                   "(neither in the times)")
+            print(f"    local with the kernels on {r['threads']} threads: "
+                  f"{r['local_threaded_s']:.2f} s ({r['baseline_s'] / r['local_threaded_s']:.2f}x"
+                  " the one-thread local run)")
         if "first_run_s" in r:
             print(f"    first run {r['first_run_s']:.1f} s (kernels for new shapes compiled)")
         if "seconds_60" in r:

@@ -222,3 +222,28 @@ def test_a_stack_decomposed_and_summed_on_threads_equals_one_thread(monkeypatch)
     direct = np.einsum("von,vwnm->vomw", C, np.linalg.solve(
         1j * w[None, :, None, None] * np.eye(n) - A[:, None], B[:, None].astype(complex)))
     assert np.abs(got["2"] - direct).max() / scale.min() < 1e-9
+
+
+def test_the_kernel_s_plan_is_made_once_per_model_and_selection_and_freed_with_it():
+    """The second-order FRF's arguments (matrices, Givens pattern, output table) are kept
+    per model and selection while the model lives; the answer is the same as the first
+    call's, bit for bit."""
+    import gc
+
+    from mixervib.linear import frequency as fq
+
+    car = HalfCar("paper")
+    ss = car.state_space()
+    so = ss.mechanical_model
+    w = np.geomspace(1.0, 1e3, 300)
+    first = frequency_response(ss, "road_front", ["seat_acc", "seat_disp"], w).H
+    plans = fq._PLANS[id(so)][1]
+    assert len(plans) == 1
+    again = frequency_response(ss, "road_front", ["seat_acc", "seat_disp"], w).H
+    assert len(plans) == 1 and np.array_equal(first, again)
+    frequency_response(ss, "road_rear", "seat_acc", w)
+    assert len(plans) == 2
+    key = id(so)
+    del car, ss, so, plans
+    gc.collect()
+    assert key not in fq._PLANS

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -55,18 +56,12 @@ def _second_order_solve(so, inputs: list[str], outputs: list[str], w: np.ndarray
     (rad/s), outputs Yq X + s Yv X + s^2 Ya X + Y0 + s Y1 (the compiled kernel); None
     where the matrices' scale is outside the kernel's range (its squares would overflow).
     """
+    scales, matrices, pairs, (out, row, order, coef) = _plan(so, inputs, outputs)
     w_max = float(np.max(w)) if w.size else 0.0
-    size = max(np.abs(so.K).max(), np.abs(so.C).max() * w_max, np.abs(so.M).max() * w_max ** 2)
-    if not size < KERNEL_RANGE:
+    if not max(scales[0], scales[1] * w_max, scales[2] * w_max ** 2) < KERNEL_RANGE:
         return None
-    ii = [so.inputs.index(i) for i in inputs]
-    oo = [so.outputs.index(o) for o in outputs]
-    out, row, order, coef = _output_table(so, ii, oo)
-    H = np.empty((len(oo), len(ii), w.size), dtype=complex)  # every entry is written
+    H = np.empty((len(outputs), len(inputs), w.size), dtype=complex)  # every entry written
     bad = np.zeros(w.size, dtype=np.bool_)
-    matrices = [np.ascontiguousarray(a, dtype=float)
-                for a in (so.K, so.C, so.M, so.F0[:, ii], so.F1[:, ii])]
-    pairs = kernels.givens_pattern((so.K != 0) | (so.C != 0) | (so.M != 0))
     w, Hv = np.ascontiguousarray(w, dtype=float), H.view(float).reshape(H.shape + (2,))
 
     def span(a, b):  # each thread its own frequencies and its own slice of H
@@ -79,6 +74,35 @@ def _second_order_solve(so, inputs: list[str], outputs: list[str], w: np.ndarray
             f"omega = {float(w[np.argmax(bad)]):g} rad/s is a pole of the undamped "
             "system: the response is infinite there; accepted: a grid off the undamped poles")
     return H
+
+
+_PLANS: dict = {}  # id(model) -> (weak reference to it, {selection: plan})
+PLANS_PER_MODEL = 16  # selections kept per model (a sweep of single pairs, say)
+
+
+def _plan(so, inputs, outputs):
+    """The kernel's arguments for these inputs and outputs of ``so``: the matrices' largest
+    |K|, |C|, |M|, the matrices, the Givens pattern and the output table. Made once per
+    model and selection (170-200 us, an eighth of the half-car's 2,000-frequency FRF) and
+    kept while the model lives; a model's matrices are not changed in place (its state
+    space caches its own derived data likewise)."""
+    key_so = id(so)  # the model's arrays are not hashable
+    entry = _PLANS.get(key_so)
+    if entry is None or entry[0]() is not so:
+        entry = _PLANS[key_so] = (weakref.ref(so, lambda _: _PLANS.pop(key_so, None)), {})
+    per = entry[1]
+    key = (tuple(inputs), tuple(outputs))
+    if key not in per:
+        if len(per) >= PLANS_PER_MODEL:
+            per.clear()
+        ii = [so.inputs.index(i) for i in inputs]
+        oo = [so.outputs.index(o) for o in outputs]
+        scales = tuple(float(np.abs(a).max()) if a.size else 0.0 for a in (so.K, so.C, so.M))
+        matrices = tuple(np.ascontiguousarray(a, dtype=float)
+                         for a in (so.K, so.C, so.M, so.F0[:, ii], so.F1[:, ii]))
+        pairs = kernels.givens_pattern((so.K != 0) | (so.C != 0) | (so.M != 0))
+        per[key] = (scales, matrices, pairs, _output_table(so, ii, oo))
+    return per[key]
 
 
 def _output_table(so, ii, oo):

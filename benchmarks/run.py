@@ -4,7 +4,7 @@ Prints one table and writes ``{"rows": [{"case", "ours_s", "baseline", "baseline
 "ratio", "max_rel_error", ...}], "fem_timings": [...], "roofs", "thread_pools"}`` to
 ``--out``. BLAS is pinned to one thread (environment before numpy loads, then
 threadpoolctl, whose report is printed and saved); mixervib's own threads (the FRF's
-frequency blocks and a stack's variants, :mod:`mixervib.linear.kernels.threads`) use the
+frequency blocks and a stack's variants, :mod:`mixervib.threads`) use the
 machine's cores, as they do for a user (``MIXERVIB_THREADS``, set here since
 ``OMP_NUM_THREADS=1`` would otherwise pin them too; the FRF rows also time one thread);
 every timing is the median of
@@ -202,7 +202,7 @@ def case_frf(car, repeat):
 
 
 def _threads() -> int:
-    from mixervib.linear.kernels.threads import thread_count
+    from mixervib.threads import thread_count
 
     return thread_count()
 

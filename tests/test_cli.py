@@ -251,3 +251,14 @@ def test_rootlocus_json_contract(capsys):
 def test_control_bad_input(capsys, tmp_path, argv, message):
     code, out, err = run(capsys, *argv)
     assert code == 2 and message in err and err.count("\n") == 1 and out == ""
+
+
+def test_a_bad_mixervib_threads_is_refused_before_any_work(capsys, monkeypatch, tmp_path):
+    monkeypatch.setenv("MIXERVIB_THREADS", "zero")
+    out = tmp_path / "fr.json"
+    code, _, err = run(capsys, "frf", "--json", "-o", str(out))
+    assert code == 2 and err.count("\n") == 1
+    assert "MIXERVIB_THREADS = 'zero'; accepted: a whole number >= 1" in err
+    assert not out.exists()
+    monkeypatch.setenv("MIXERVIB_THREADS", "1")
+    assert run(capsys, "modes")[0] == 0

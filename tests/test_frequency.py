@@ -1,3 +1,4 @@
+import os
 from dataclasses import replace
 
 import control
@@ -156,7 +157,7 @@ def test_threads_split_the_grid_and_give_the_same_digits(monkeypatch):
     at least 8 of them a thread) is the same bit for bit, and equals python-control;
     the thread count follows MIXERVIB_THREADS, then OMP_NUM_THREADS, and a bad value is
     one line naming the variable."""
-    from mixervib.linear.kernels import threads
+    from mixervib import threads
     from mixervib.vehicles import load_vehicle
 
     ss = load_vehicle("mixer-8x4").state_space()
@@ -178,16 +179,17 @@ def test_threads_split_the_grid_and_give_the_same_digits(monkeypatch):
     assert np.abs(got[2][rows] - ref).max() <= 1e-12 * np.abs(ref).max()
     assert threads.spans(100, 32, 8) == [(0, 100)]  # too small to split
     monkeypatch.delenv("MIXERVIB_THREADS")
-    monkeypatch.setenv("OMP_NUM_THREADS", "1")
-    assert threads.thread_count() == 1
-    for bad in ("0", "two"):
+    for omp, want in (("1", 1), ("3,2", 3), ("many", len(os.sched_getaffinity(0)))):
+        monkeypatch.setenv("OMP_NUM_THREADS", omp)  # another library's: read, never refused
+        assert threads.thread_count() == want
+    for bad in ("0", "two", "-1"):
         monkeypatch.setenv("MIXERVIB_THREADS", bad)
         with pytest.raises(AnalysisInputError, match=f"MIXERVIB_THREADS = '{bad}'; accepted"):
             threads.thread_count()
 
 
 def test_a_failing_span_raises_after_every_span_ended():
-    from mixervib.linear.kernels import threads
+    from mixervib import threads
 
     done = []
 

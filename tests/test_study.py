@@ -339,7 +339,7 @@ def test_the_local_cluster_s_workers_run_without_malloc_trim_or_profiler(monkeyp
     before = dict(os.environ)
 
     def worker_settings():
-        from mixervib.linear.kernels.threads import thread_count
+        from mixervib.threads import thread_count
 
         return (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
                 dask.config.get("distributed.worker.profile.enabled"), thread_count())

@@ -30,6 +30,7 @@ from mixervib.cli import (
 )
 from mixervib.cli.common import UsageError, _Parser, json_option, model_options
 from mixervib.errors import ImplausibleParameterWarning, MixervibError
+from mixervib.threads import thread_count
 
 __all__ = ["UsageError", "build_parser", "main"]
 
@@ -104,6 +105,7 @@ def _warnings_once():
 
 
 def _run(argv) -> int:
+    thread_count()  # a bad MIXERVIB_THREADS is refused before any work
     try:
         args = build_parser().parse_args(argv)
     except UsageError as exc:

@@ -9,11 +9,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mixervib import threads
 from mixervib.display import Result, esc, fmt
 from mixervib.errors import AnalysisInputError, lookup
 from mixervib.linear import kernels
 from mixervib.linear.inputs import input_terms
-from mixervib.linear.kernels import threads
 from mixervib.linear.modal_time import check_method, choose_modal
 from mixervib.linear.residues import Residues
 from mixervib.linear.statespace import StateSpace

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from mixervib import threads
 from mixervib.linear import kernels
-from mixervib.linear.kernels import threads
 
 VARIANTS_PER_THREAD = 64  # a stack's decomposition is split over threads from 2 x this
 
@@ -50,7 +50,7 @@ def equilibrated_cond(V, Vinv=None) -> np.ndarray:
 def decomposed(A):
     """(eigenvalues, V, V^-1) of a matrix or a stack; a stack of at least twice
     :data:`VARIANTS_PER_THREAD` is split over the machine's threads
-    (:mod:`mixervib.linear.kernels.threads`: LAPACK releases the GIL), the arrays complex."""
+    (:mod:`mixervib.threads`: LAPACK releases the GIL), the arrays complex."""
     if A.ndim < 3 or len(threads.spans(A.shape[0], 1, VARIANTS_PER_THREAD)) < 2:
         ev, V = np.linalg.eig(A)
         return ev, V, np.linalg.inv(V)

@@ -51,7 +51,7 @@ LOCAL_CLUSTER_CONFIG = {
 
 WORKER_ENV = {"MIXERVIB_THREADS": "1"}
 """A worker process's own variables (the nanny's argument, which takes precedence over
-this process's environment): one kernel thread (:mod:`mixervib.linear.kernels.threads`),
+this process's environment): one kernel thread (:mod:`mixervib.threads`),
 the workers being the study's parallelism; a MIXERVIB_THREADS inherited from this process
 would otherwise win over the nanny's OMP_NUM_THREADS=1 and oversubscribe the cores."""
 

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import os
 import threading
-from concurrent.futures import ThreadPoolExecutor
 
 from mixervib.errors import AnalysisInputError
 
@@ -22,21 +21,33 @@ _LOCK = threading.Lock()
 
 
 def thread_count() -> int:
-    """The threads a kernel may use (see the module docstring); at least 1."""
-    for name in ("MIXERVIB_THREADS", "OMP_NUM_THREADS"):
-        raw = os.environ.get(name, "").strip()
-        if raw:
-            try:
-                value = int(raw)
-            except ValueError:
-                value = 0
-            if value < 1:
-                raise AnalysisInputError(f"{name} = {raw!r}; accepted: a whole number >= 1")
-            return value
+    """The threads a kernel may use (see the module docstring); at least 1. A
+    MIXERVIB_THREADS that is not a whole number >= 1 is one line (the command line checks
+    it before any work); an OMP_NUM_THREADS that is not (OpenMP's nested list "4,2", say)
+    gives its first level where that is a number and is passed over otherwise: it is
+    another library's setting."""
+    raw = os.environ.get("MIXERVIB_THREADS", "").strip()
+    if raw:
+        value = _whole(raw)
+        if value is None:
+            raise AnalysisInputError(f"MIXERVIB_THREADS = {raw!r}; accepted: a whole number "
+                                     ">= 1 (the threads of mixervib's kernels)")
+        return value
+    omp = _whole(os.environ.get("OMP_NUM_THREADS", "").split(",")[0].strip())
+    if omp is not None:
+        return omp
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not Linux
         return max(1, os.cpu_count() or 1)
+
+
+def _whole(raw: str) -> int | None:
+    try:
+        value = int(raw)
+    except ValueError:
+        return None
+    return value if value >= 1 else None
 
 
 def spans(n: int, unit: int, min_units: int) -> list[tuple[int, int]]:
@@ -66,8 +77,11 @@ def run(fn, parts: list[tuple[int, int]]) -> None:
             raise err
 
 
-def _pool(size: int) -> ThreadPoolExecutor:
-    """One pool per size, made on first use and kept (a thread's start costs ~50 us)."""
+def _pool(size: int):
+    """One ThreadPoolExecutor per size, made on first use and kept (a thread's start costs
+    ~50 us); concurrent.futures imported here, off the command line's start (15 ms)."""
+    from concurrent.futures import ThreadPoolExecutor
+
     with _LOCK:
         if size not in _POOL:
             _POOL[size] = ThreadPoolExecutor(size, thread_name_prefix="mixervib-kernel")

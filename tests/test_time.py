@@ -131,12 +131,21 @@ def test_bad_time_grid(args, message):
 
 def test_bad_inputs_to_simulate(paper):
     t = time_grid(0.1, 1e-3)
-    with pytest.raises(AnalysisInputError, match="one per time sample"):
+    with pytest.raises(AnalysisInputError,
+                       match="3 samples; accepted: a 1-D signal, one sample per time sample"):
         simulate(paper, t, {"road_front": np.zeros(3)})
     with pytest.raises(AnalysisInputError, match="non-finite"):
         simulate(paper, t, {"road_front": np.full(t.size, np.nan)})
     with pytest.raises(AnalysisInputError, match="equally spaced"):
         simulate(paper, np.array([0.0, 0.1, 0.3]), {"road_front": np.zeros(3)})
+    with pytest.raises(AnalysisInputError, match=r"shape \(1, 101\); accepted: a 1-D"):
+        simulate(paper, t, {"road_front": np.zeros((1, t.size))})
+    with pytest.raises(AnalysisInputError, match="complex samples"):  # not Im dropped
+        simulate(paper, t, {"road_front": np.zeros(t.size, dtype=complex)})
+    with pytest.raises(AnalysisInputError, match="not numbers"):
+        simulate(paper, t, {"road_front": ["0.0"] * t.size})
+    with pytest.raises(AnalysisInputError, match="steps go from 0.000999"):
+        simulate(paper, t.astype(np.float32), {"road_front": np.zeros(t.size)})
     for bad in (np.nan, np.inf):  # a NaN step passed every comparison of the old check
         tb = t.copy()
         tb[t.size // 2] = bad

@@ -176,17 +176,31 @@ def _sample(signal, t: np.ndarray, name: str, gain: float = 1.0,
     """The signal at the samples ``t`` times ``gain``, written into ``out`` where given;
     one line where it has the wrong length or a non-finite sample (one compiled pass:
     :func:`mixervib.linear.kernels.scaled_copy`)."""
-    u = np.asarray(signal(t) if callable(signal) else signal, dtype=float)
+    u = _real_samples(signal(t) if callable(signal) else signal, name)
     if u.shape != t.shape:
+        what = f"{u.size} samples" if u.ndim == 1 else f"shape {u.shape}"
         raise AnalysisInputError(
-            f"input {name!r} has {u.size} samples; accepted: one per time sample ({t.size})"
-        )
+            f"input {name!r} has {what}; accepted: a 1-D signal, one sample per time sample "
+            f"({t.size})")
     out = np.empty(t.shape) if out is None else out
     if not kernels.scaled_copy(np.ascontiguousarray(u), float(gain), out):
         what = "non-finite samples" if not np.all(np.isfinite(u)) else \
             f"samples that overflow when scaled by {gain:g}"
         raise AnalysisInputError(f"input {name!r} has {what}")
     return out
+
+
+def _real_samples(values, name: str) -> np.ndarray:
+    """The samples as a float array, or one line where they are not real numbers (complex
+    samples would lose their imaginary part in silence, text would be a ValueError)."""
+    a = np.asarray(values)
+    if a.dtype.kind == "c":
+        raise AnalysisInputError(f"input {name!r} has complex samples; accepted: real "
+                                 "numbers")
+    if a.dtype.kind not in "biuf":
+        raise AnalysisInputError(f"input {name!r} has samples of type {a.dtype} (not "
+                                 "numbers); accepted: real numbers")
+    return a.astype(float, copy=False)
 
 
 def assemble_inputs(ss, t: np.ndarray, inputs: Mapping, speed_m_s: float | None = None,
@@ -307,7 +321,10 @@ def _checked_grid(t_s) -> tuple[np.ndarray, float]:
         raise AnalysisInputError("t_s has non-finite samples; accepted: finite times, s")
     tol = 1e-9 * dt + 1e-12 * max(1.0, abs(t[-1]))
     if dt <= 0 or hi - dt > tol or dt - lo > tol:
-        raise AnalysisInputError("t_s must be equally spaced and increasing")
+        raise AnalysisInputError(
+            f"t_s must be equally spaced and increasing; its steps go from {lo:.9g} to "
+            f"{hi:.9g} s; accepted: every step within 1e-9 (relative) of the first, "
+            f"{dt:.9g} s, and above 0")
     return t, dt
 
 

@@ -182,9 +182,10 @@ def test_threads_split_the_grid_and_give_the_same_digits(monkeypatch):
     for omp, want in (("1", 1), ("3,2", 3), ("many", len(os.sched_getaffinity(0)))):
         monkeypatch.setenv("OMP_NUM_THREADS", omp)  # another library's: read, never refused
         assert threads.thread_count() == want
-    for bad in ("0", "two", "-1"):
+    for bad in ("0", "two", "-1", "5000"):
         monkeypatch.setenv("MIXERVIB_THREADS", bad)
-        with pytest.raises(AnalysisInputError, match=f"MIXERVIB_THREADS = '{bad}'; accepted"):
+        with pytest.raises(AnalysisInputError, match=f"MIXERVIB_THREADS = '{bad}'; accepted: a "
+                           "whole number from 1 to 1024"):
             threads.thread_count()
 
 
@@ -249,3 +250,29 @@ def test_the_kernel_s_plan_is_made_once_per_model_and_selection_and_freed_with_i
     del car, ss, so, plans
     gc.collect()
     assert key not in fq._PLANS
+
+
+def _threaded_sum_in_a_forked_child(_):
+    from mixervib import threads
+
+    out = [0, 0]
+
+    def fn(a, b):
+        out[a] = b
+
+    threads.run(fn, [(0, 1), (1, 2)])
+    return out
+
+
+def test_a_forked_child_makes_its_own_threads(monkeypatch):
+    """A child forked after the parent used its pool (a user's multiprocessing.Pool with
+    the fork start method) runs its spans instead of queueing them for threads it does
+    not have (it hung before the fork handler)."""
+    import multiprocessing
+
+    from mixervib import threads
+
+    threads.run(lambda a, b: None, [(0, 1), (1, 2)])  # the parent's pool exists
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        result = pool.map_async(_threaded_sum_in_a_forked_child, [0])
+        assert result.get(timeout=30) == [[1, 2]]

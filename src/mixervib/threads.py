@@ -16,26 +16,41 @@ import threading
 
 from mixervib.errors import AnalysisInputError
 
+MAX_THREADS = 1024
 _POOL: dict = {}
 _LOCK = threading.Lock()
 
 
+def _after_fork_in_child() -> None:
+    """A forked child inherits the pools' objects but not their threads: a pool that
+    believes its threads exist would queue work that nothing runs (a hang), so the child
+    starts with no pools."""
+    global _LOCK
+    _POOL.clear()
+    _LOCK = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork_in_child)
+
+
 def thread_count() -> int:
     """The threads a kernel may use (see the module docstring); at least 1. A
-    MIXERVIB_THREADS that is not a whole number >= 1 is one line (the command line checks
-    it before any work); an OMP_NUM_THREADS that is not (OpenMP's nested list "4,2", say)
-    gives its first level where that is a number and is passed over otherwise: it is
-    another library's setting."""
+    MIXERVIB_THREADS that is not a whole number from 1 to :data:`MAX_THREADS` is one line
+    (the command line checks it before any work); an OMP_NUM_THREADS that is not
+    (OpenMP's nested list "4,2", say) gives its first level where that is a number and is
+    passed over otherwise: it is another library's setting."""
     raw = os.environ.get("MIXERVIB_THREADS", "").strip()
     if raw:
         value = _whole(raw)
-        if value is None:
+        if value is None or value > MAX_THREADS:
             raise AnalysisInputError(f"MIXERVIB_THREADS = {raw!r}; accepted: a whole number "
-                                     ">= 1 (the threads of mixervib's kernels)")
+                                     f"from 1 to {MAX_THREADS} (the threads of mixervib's "
+                                     "kernels)")
         return value
     omp = _whole(os.environ.get("OMP_NUM_THREADS", "").split(",")[0].strip())
     if omp is not None:
-        return omp
+        return min(omp, MAX_THREADS)
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not Linux

@@ -4,11 +4,11 @@ Prints one table and writes ``{"rows": [{"case", "ours_s", "baseline", "baseline
 "ratio", "max_rel_error", ...}], "fem_timings": [...], "roofs", "thread_pools"}`` to
 ``--out``. BLAS is pinned to one thread (environment before numpy loads, then
 threadpoolctl, whose report is printed and saved); mixervib's own threads (the FRF's
-frequency blocks and a stack's variants, :mod:`mixervib.threads`) use the
-machine's cores, as they do for a user (``MIXERVIB_THREADS``, set here since
-``OMP_NUM_THREADS=1`` would otherwise pin them too; the FRF rows also time one thread);
-every timing is the median of
-repeated runs after a warm-up, in this one process, with the spread (min to max).
+frequency blocks and a stack's variants, :mod:`mixervib.threads`) use the machine's
+cores, as they do for a user (``MIXERVIB_THREADS``, set here since ``OMP_NUM_THREADS=1``
+would otherwise pin them too; the FRF rows also time one thread, and the Dask rows'
+baseline is the one-process sweep on one). Every timing is the median of repeated runs
+after a warm-up, in this one process, with the spread (min to max).
 """
 
 from __future__ import annotations

@@ -258,7 +258,7 @@ def test_a_bad_mixervib_threads_is_refused_before_any_work(capsys, monkeypatch, 
     out = tmp_path / "fr.json"
     code, _, err = run(capsys, "frf", "--json", "-o", str(out))
     assert code == 2 and err.count("\n") == 1
-    assert "MIXERVIB_THREADS = 'zero'; accepted: a whole number >= 1" in err
+    assert "MIXERVIB_THREADS = 'zero'; accepted: a whole number from 1 to 1024" in err
     assert not out.exists()
     monkeypatch.setenv("MIXERVIB_THREADS", "1")
     assert run(capsys, "modes")[0] == 0

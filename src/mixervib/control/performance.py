@@ -29,6 +29,7 @@ from mixervib.linear.frequency import frequency_response
 from mixervib.linear.inputs import input_terms
 from mixervib.linear.modal import modes
 from mixervib.linear.peaks import WINDOW_POINTS, peak_of
+from mixervib.linear.residues import decomposed
 from mixervib.linear.signals import bump
 from mixervib.linear.statespace import StateSpace
 from mixervib.linear.time import simulate, time_grid
@@ -111,8 +112,7 @@ def stable_gains(ss: StateSpace, gains, *, sensor: str = "total", leak_rad_s: fl
                                    ss.input_index(ctrl.actuator_input),
                                    ss.output_index(ctrl.sensor_output),
                                    iff_controller(g, leak_rad_s))
-    ev, V = np.linalg.eig(A)
-    return stable_stack(A, B, ev, V, np.linalg.inv(V))
+    return stable_stack(A, B, *decomposed(A))
 
 
 def skyhook_closed_loop(ss: StateSpace, c_sky: float, leg: str = "seat") -> StateSpace:

@@ -24,7 +24,7 @@ from mixervib.linear.batch import batched_mode_energy, stacked_matrices, state_m
 from mixervib.linear.feedback import feedback_matrices
 from mixervib.linear.inputs import input_terms
 from mixervib.linear.peaks import GOLDEN_STEPS, window_peak
-from mixervib.linear.residues import Residues
+from mixervib.linear.residues import Residues, decomposed
 from mixervib.params.schema import HalfCarParams
 from mixervib.plotting import panels
 from mixervib.vehicles.halfcar import VARIED as HALF_CAR_VARIED
@@ -91,8 +91,7 @@ def _stack(car, controller: IFFController, values: dict, n: int):
     A, B, C, D = state_matrices(mats, list(range(len(model.inputs))), np.array(rows))
     loop = feedback_matrices(A, B, C, D, ss.input_index(controller.actuator_input), 1,
                              iff_controller(np.full(n, controller.gain), controller.leak_rad_s))
-    ev, V = np.linalg.eig(loop[0])
-    Vinv = np.linalg.inv(V)  # one decomposition for the verdict and the responses
+    ev, V, Vinv = decomposed(loop[0])  # one decomposition for the verdict and the responses
     stable = stable_stack(loop[0], loop[1], ev, V, Vinv)
     active = Residues.of(loop[0], loop[1][:, :, roads], loop[2][:, :1],
                          loop[3][:, :1][:, :, roads], ev=ev, V=V, Vinv=Vinv)

@@ -35,14 +35,7 @@ import numpy as np
 
 from mixervib.errors import ParameterError, suggest
 from mixervib.fem.layout import FECab, TruckLayout, halfcar_layout, regions, vehicle_layout
-from mixervib.fem.mesh import (  # noqa: F401 (MAX_ELEMENTS: API)
-    MAX_ELEMENTS,
-    Box,
-    FEMesh,
-    Material,
-    check_elements,
-    mesh_boxes,
-)
+from mixervib.fem.mesh import Box, FEMesh, Material, check_elements, mesh_boxes
 from mixervib.params.schema import HalfCarParams
 
 SPRING_STEEL = Material("spring steel", 2.07e11, 0.3, 7850.0, 1.3e9)

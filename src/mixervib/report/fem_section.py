@@ -38,7 +38,7 @@ def fem_available() -> bool:
 def too_large(car, base_size_m: float) -> str | None:
     """Why the FE section cannot be computed here, or None: its four meshes (the default
     and the convergence study's three), computed at once, foreseen above
-    :data:`~mixervib.fem.truck.MAX_ELEMENTS` tetrahedra together."""
+    :data:`~mixervib.fem.mesh.MAX_ELEMENTS` tetrahedra together."""
     from dataclasses import replace
 
     from mixervib.fem.convergence import LEVELS

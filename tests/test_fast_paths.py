@@ -386,9 +386,10 @@ def test_every_compiled_kernel_has_a_numpy_twin_that_agrees(paper, monkeypatch):
 
     assert set(kernels.TWINS) == {"modal_recursion", "second_order_frf", "window_peak",
                                   "residue_spectra", "residue_sums", "symmetric_eigvals",
-                                  "quiet_steps", "locate", "grid_steps", "scaled_copy"}
-    # quiet_steps, locate: tests/test_switched_kernels; residue_sums, grid_steps and
-    # scaled_copy: the tests below
+                                  "quiet_steps", "locate", "grid_steps", "scaled_copy",
+                                  "corrected_run"}
+    # quiet_steps, locate: tests/test_switched_kernels; corrected_run: tests/test_hermite;
+    # residue_sums, grid_steps and scaled_copy: the tests below
     for name, (compiled, twin) in kernels.TWINS.items():
         assert twin is not None, name
         assert kernels.chosen(name) is (compiled if compiled is not None else twin)

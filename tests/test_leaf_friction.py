@@ -18,7 +18,7 @@ from mixervib.vehicles.leaf import (
     iwan_from_fancher,
     iwan_loop_area,
 )
-from mixervib.vehicles.nonlinear import simulate_nonlinear, tyre_load_name
+from mixervib.vehicles.nonlinear import INTEGRATORS, simulate_nonlinear, tyre_load_name
 from mixervib.vehicles.reference import dampers_of, reference_model
 
 F_F, BETA = 4000.0, 0.005  # the shipped drive packs' friction
@@ -55,9 +55,10 @@ def test_loop_area_is_the_energy_the_sliders_dissipate():
         assert abs(loop) == pytest.approx(iwan_loop_area(sliders, low, high), rel=1e-6)
 
 
+@pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("elements", [("lift-off", "friction"),
                                       ("lift-off", "stops", "dampers", "friction")])
-def test_friction_against_hybrid_radau(elements):
+def test_friction_against_hybrid_radau(elements, integrator):
     """mixer-6x4 over a bump at 30 km/h: the drive packs lock and slide (and the drive tyres
     leave the ground: the reference always lets them); the seat, the leaves' peak forces
     and their sliders' work against Radau with the stick and slip located by solve_ivp."""
@@ -74,7 +75,8 @@ def test_friction_against_hybrid_radau(elements):
     stops = reference_model(text, "full", stops=True) if "stops" in elements else ()
     dampers = dampers_of(text) if "dampers" in elements else ()
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
-    nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6, elements=elements)
+    nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6, elements=elements,
+                            integrator=integrator)
     y = hybrid_solution(car, t, u, stops=stops, dampers=dampers, leaves=leaves)
     n = car.model.M.shape[0]
     seat = y[car.model.dofs.index("seat")]
@@ -91,7 +93,8 @@ def test_friction_against_hybrid_radau(elements):
         assert 0 < fric[name]["locked_s"] < t[-1]
 
 
-def test_every_element_against_the_hybrid_solution():
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_every_element_against_the_hybrid_solution(integrator):
     """mixer-6x4 over a 16 cm bump at 30 km/h with every element: tyres that leave the
     ground, stops (the seat onto its end stops and the actuator onto its stroke's ends),
     asymmetric dampers, both drive packs sliding and the seat's IFF loop (g = 100, leak
@@ -109,7 +112,8 @@ def test_every_element_against_the_hybrid_solution():
     iff = seat_iff(text, 100.0, 2.0)
     nl = simulate_nonlinear(car, t, road, ["seat_disp", "actuator_force"], speed_m_s=30 / 3.6,
                             controller=IFFController(100.0, leak_rad_s=2.0),
-                            elements=("lift-off", "stops", "dampers", "friction", "saturation"))
+                            elements=("lift-off", "stops", "dampers", "friction", "saturation"),
+                            integrator=integrator)
     assert nl.saturation["seat.actuator"]["count"] >= 1
     assert sum(v["count"] for k, v in nl.stop_impacts.items() if "actuator" in k) >= 1
     assert all(0 < f["locked_s"] < t[-1] for f in nl.leaf_friction.values())

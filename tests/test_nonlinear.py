@@ -16,8 +16,18 @@ from mixervib.errors import AnalysisInputError
 from mixervib.linear import signals
 from mixervib.linear.time import assemble_inputs, time_grid
 from mixervib.vehicles import load_vehicle
-from mixervib.vehicles.nonlinear import parse_elements, simulate_nonlinear, tyre_load_name
+from mixervib.vehicles.nonlinear import (
+    INTEGRATORS,
+    parse_elements,
+    simulate_nonlinear,
+    tyre_load_name,
+)
 from mixervib.vehicles.reference import dampers_of, nonlinear_rhs
+
+TOL = {"exact": 1e-7, "hermite": 1e-6}
+"""Of the peaks, against Radau at rtol 1e-10: the exact integrator's own (it measured 1e-9
+to 2e-9 here), and the issue's 1e-6 for the hermite one (fourth order in the step: measured
+below, each test's docstring)."""
 
 
 def _bump(h):
@@ -30,9 +40,10 @@ def test_no_tyre_off_the_ground_is_the_linear_engine(name):
     t = time_grid(1.5, 1e-3)
     outs = ["seat_acc", "seat_disp"] + [f"{ty.input[5:]}_tyre_force" for ty in car.tyres()]
     lin = mv.simulate(car, t, _bump(0.005), outputs=outs, speed_m_s=10.0, hold="foh")
-    for elements in (("lift-off",), ()):
+    for elements, integrator in [(e, i) for e in (("lift-off",), ()) for i in INTEGRATORS]:
         nl = simulate_nonlinear(car, t, _bump(0.005), outs, speed_m_s=10.0,
-                                elements=elements)
+                                elements=elements, integrator=integrator)
+        assert nl.integrator == integrator
         assert not nl.events and all(v == 0.0 for v in nl.lift_off_s.values())
         scale = np.abs(lin.y).max(axis=1, keepdims=True)
         assert np.max(np.abs(nl.y - lin.y) / scale) < 1e-9
@@ -56,19 +67,20 @@ def _radau(car, t, u, stops=(), dampers=()):
     return q[m.dofs.index("seat")], np.array(loads), q
 
 
+@pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("name, height", [("typical-halfcar", 0.15), ("mixer-6x4", 0.2)])
-def test_lift_off_against_radau(name, height):
+def test_lift_off_against_radau(name, height, integrator):
     """A bump that throws the tyres off the ground: the seat and every tyre's load against
-    Radau at rtol 1e-10, to 1e-7 of their peaks (measured 1e-9 to 2e-9)."""
+    Radau at rtol 1e-10, to :data:`TOL` of their peaks (measured 1e-9 to 2e-9 exact)."""
     car = load_vehicle(name)
     t = time_grid(1.2, 1e-3)
     u = assemble_inputs(car.state_space(), t, _bump(height), 10.0)
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
-    nl = simulate_nonlinear(car, t, _bump(height), outs, speed_m_s=10.0)
+    nl = simulate_nonlinear(car, t, _bump(height), outs, speed_m_s=10.0, integrator=integrator)
     seat, loads, _ = _radau(car, t, u)
-    assert np.max(np.abs(nl.y[0] - seat)) < 1e-7 * np.abs(seat).max()
+    assert np.max(np.abs(nl.y[0] - seat)) < TOL[integrator] * np.abs(seat).max()
     err = np.max(np.abs(nl.y[1:] - loads), axis=1) / np.abs(loads).max(axis=1)
-    assert np.all(err < 1e-7), err
+    assert np.all(err < TOL[integrator]), err
     assert all(v > 0 for v in nl.lift_off_s.values())  # every tyre left the ground
     assert nl.y[1:].min() == 0.0  # and a load is never negative
     for ty in car.tyres():  # each tyre's events alternate, beginning with a lift-off
@@ -105,10 +117,12 @@ def test_simulate_command_with_lift_off(capsys):
     assert err.count("\n") == 1 and "--control iff" in err
 
 
-def test_stops_and_lift_off_against_radau():
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_stops_and_lift_off_against_radau(integrator):
     """mixer-6x4 over a 16 cm bump at 30 km/h: the steer axle's progressive bump stop, the
     cab's and the seat's end stops close, the tyres leave the ground. Against Radau with
-    the stops' deflections from the independent assembly (mixervib.vehicles.reference)."""
+    the stops' deflections from the independent assembly (mixervib.vehicles.reference), to
+    :data:`TOL` (hermite measured 1.1e-7 on the seat, 3e-7 on the loads)."""
     from mixervib.vehicles.catalogue import shipped_text
     from mixervib.vehicles.reference import reference_model
 
@@ -119,11 +133,11 @@ def test_stops_and_lift_off_against_radau():
     stops = reference_model(shipped_text("mixer-6x4"), "full", stops=True)
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
     nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6,
-                            elements=("lift-off", "stops"))
+                            elements=("lift-off", "stops"), integrator=integrator)
     seat, loads, q = _radau(car, t, u, stops)
-    assert np.max(np.abs(nl.y[0] - seat)) < 1e-7 * np.abs(seat).max()
+    assert np.max(np.abs(nl.y[0] - seat)) < TOL[integrator] * np.abs(seat).max()
     err = np.max(np.abs(nl.y[1:] - loads), axis=1) / np.abs(loads).max(axis=1)
-    assert np.all(err < 1e-7), err
+    assert np.all(err < TOL[integrator]), err
     closed = {k for k, v in nl.stop_impacts.items() if v["count"]}
     assert {"steer.spring.up_stop", "steer.spring.up_stop2", "seat.suspension.up_stop",
             "cab.front_mount.up_stop"} <= closed
@@ -135,10 +149,11 @@ def test_stops_and_lift_off_against_radau():
         assert got == pytest.approx(ref, rel=1e-3, abs=1e-6 * k * gap), name
 
 
-def test_asymmetric_dampers_with_stops_and_lift_off_against_radau():
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_asymmetric_dampers_with_stops_and_lift_off_against_radau(integrator):
     """Every element at once on mixer-6x4 (a 16 cm bump at 30 km/h): dampers three times
     harder in rebound with a blow-off, the stops, lift-off; against Radau with the dampers'
-    law written out from the file's tables."""
+    law written out from the file's tables, to :data:`TOL`."""
     from mixervib.vehicles.catalogue import shipped_text
     from mixervib.vehicles.reference import reference_model
 
@@ -152,11 +167,11 @@ def test_asymmetric_dampers_with_stops_and_lift_off_against_radau():
     assert len(dampers) == 3
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
     nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6,
-                            elements=("lift-off", "stops", "dampers"))
+                            elements=("lift-off", "stops", "dampers"), integrator=integrator)
     seat, loads, _ = _radau(car, t, u, stops, dampers)
-    assert np.max(np.abs(nl.y[0] - seat)) < 1e-7 * np.abs(seat).max()
+    assert np.max(np.abs(nl.y[0] - seat)) < TOL[integrator] * np.abs(seat).max()
     err = np.max(np.abs(nl.y[1:] - loads), axis=1) / np.abs(loads).max(axis=1)
-    assert np.all(err < 1e-7), err
+    assert np.all(err < TOL[integrator]), err
     linear_dampers = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6,
                                         elements=("lift-off", "stops"))
     assert np.max(np.abs(linear_dampers.y[0] - nl.y[0])) > 1e-3 * np.abs(seat).max()
@@ -185,10 +200,11 @@ def test_bad_nonlinear_items_are_one_line(edit, message):
     assert "\n" not in str(err.value)
 
 
-def _energy_imbalance(name, elements, h, dt=5e-5, T=0.8):
+def _energy_imbalance(name, elements, h, dt=5e-5, T=0.8, integrator="exact"):
     """max |T + V + dissipated - input work - the elements' work| over the record, over the
     total work: M q'' + C q' + K q = F0 u + F1 u' + G f times q', integrated (trapezoid;
     the input's slope term exactly, q' F1 s over a step being s F1 dq)."""
+    from mixervib.linear.corrected import simulate_corrected
     from mixervib.linear.switched import simulate_switched
     from mixervib.linear.time import _initial_state
     from mixervib.vehicles.nonlinear import contacts_of
@@ -206,7 +222,8 @@ def _energy_imbalance(name, elements, h, dt=5e-5, T=0.8):
     Dw = np.hstack([fo.D[:, :m], fo.D_dot[:, :m], np.zeros((fo.D.shape[0], 1))])
     x0 = _initial_state(ss, None, None, u)
     x0 = np.concatenate([x0, np.zeros(fo.A.shape[0] - x0.size)])  # leaf sliders centred
-    res = simulate_switched(fo.A, Bw, fo.C, Dw, els, u, dt, x0, np.gradient(u, dt, axis=1))
+    run = simulate_switched if integrator == "exact" else simulate_corrected
+    res = run(fo.A, Bw, fo.C, Dw, els, u, dt, x0, np.gradient(u, dt, axis=1))
     assert res.events  # the elements did act
     q = res.states[:n]
     v = res.states[n:2 * n] + fo.B[:n, :m] @ u
@@ -233,13 +250,14 @@ def _energy_imbalance(name, elements, h, dt=5e-5, T=0.8):
     ("mixer-6x4", ("stops", "dampers"), 0.16),
     ("mixer-6x4", ("stops", "dampers", "friction"), 0.16),
 ])
-def test_energy_balance(name, elements, height):
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_energy_balance(name, elements, height, integrator):
     """Kinetic + potential + dissipated = the road's work + the elements' work, to 1e-6 of
     the work (at 20 kHz: the check's trapezoid is the limit, the integrator is exact). Not
     with the mixers' damped tyres lifting off: a damped tyre touching down takes a force
     step c v, which a sampled quadrature resolves to O(dt) only (measured 1e-5 at 10 kHz);
     that case is checked against Radau above."""
-    assert _energy_imbalance(name, elements, height) < 1e-6
+    assert _energy_imbalance(name, elements, height, integrator=integrator) < 1e-6
 
 
 def test_ride_time_route_with_the_nonlinear_elements():

@@ -17,7 +17,7 @@ from mixervib.linear import signals
 from mixervib.linear.time import assemble_inputs, time_grid
 from mixervib.vehicles import load_vehicle
 from mixervib.vehicles.catalogue import shipped_text
-from mixervib.vehicles.nonlinear import simulate_nonlinear
+from mixervib.vehicles.nonlinear import INTEGRATORS, simulate_nonlinear
 from mixervib.vehicles.reference import reference_model
 
 SPEED = 30 / 3.6
@@ -27,14 +27,15 @@ def _road(h):
     return {"road": signals.bump(h, 0.5, SPEED)}
 
 
+@pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("leak", [0.0, 2.0])
-def test_an_unsaturated_loop_is_the_linear_closed_loop(leak):
+def test_an_unsaturated_loop_is_the_linear_closed_loop(leak, integrator):
     car = load_vehicle("mixer-6x4")
     t = time_grid(2.0, 1e-3)
     ctrl = IFFController(100.0, leak_rad_s=leak)
     outs = ["seat_acc", "seat_disp", "actuator_force"]
     nl = simulate_nonlinear(car, t, _road(0.01), outs, speed_m_s=SPEED,
-                            elements=("saturation",), controller=ctrl)
+                            elements=("saturation",), controller=ctrl, integrator=integrator)
     lin = mv.simulate(closed_loop(car.state_space(), ctrl), t, _road(0.01), outputs=outs,
                       speed_m_s=SPEED, hold="foh")
     assert nl.saturation["seat.actuator"]["count"] == 0
@@ -100,8 +101,9 @@ def _clamped_radau(car, t, u, g, leak, limit):
     return y[m.dofs.index("seat")], -g * y[-1]
 
 
+@pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("leak, height", [(0.0, 0.12), (2.0, 0.16)])
-def test_saturated_loop_against_radau(leak, height):
+def test_saturated_loop_against_radau(leak, height, integrator):
     """Bumps that drive the seat actuator (g = 100 rad/s) into its 400 N limit (the 16 cm
     one also onto its stroke's ends): the seat and the actuator force against the clamped
     loop integrated by Radau, to 1e-6 of their peaks (measured 3e-10 to 3e-8); the force
@@ -111,7 +113,8 @@ def test_saturated_loop_against_radau(leak, height):
     u = assemble_inputs(car.state_space(), t, _road(height), SPEED)
     ctrl = IFFController(100.0, leak_rad_s=leak)
     nl = simulate_nonlinear(car, t, _road(height), ["seat_disp", "actuator_force"],
-                            speed_m_s=SPEED, elements=("saturation",), controller=ctrl)
+                            speed_m_s=SPEED, elements=("saturation",), controller=ctrl,
+                            integrator=integrator)
     sat = nl.saturation["seat.actuator"]
     assert sat["count"] >= 1 and sat["limit_n"] == 400.0
     ends = sum(v["count"] for k, v in nl.stop_impacts.items() if "actuator" in k)
@@ -122,7 +125,8 @@ def test_saturated_loop_against_radau(leak, height):
     assert np.abs(nl.y[1]).max() <= 400.0 * (1 + 1e-12)
 
 
-def test_the_saturated_loop_stays_stable():
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_the_saturated_loop_stays_stable(integrator):
     """A 16 cm bump saturates the seat actuator (g = 100 rad/s, leak 2 rad/s) eight times
     and drives it onto its stroke's ends: the clamped integrator never winds up (|F_a| at
     most its limit), the saturation ends within 3 s, and the seat then returns to rest at
@@ -132,7 +136,8 @@ def test_the_saturated_loop_stays_stable():
     t = time_grid(20.0, 5e-3)
     ctrl = IFFController(100.0, leak_rad_s=2.0)
     nl = simulate_nonlinear(car, t, _road(0.16), ["seat_disp", "actuator_force"],
-                            speed_m_s=SPEED, elements=("saturation",), controller=ctrl)
+                            speed_m_s=SPEED, elements=("saturation",), controller=ctrl,
+                            integrator=integrator)
     sat = nl.saturation["seat.actuator"]
     assert sat["saturated_s"] > 0.2 and sat["count"] >= 4
     assert max(tt for tt, n, _ in nl.events if n == "seat.actuator") < 3.0

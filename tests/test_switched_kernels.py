@@ -22,7 +22,7 @@ def _run():
                               ["seat_acc", "actuator_force", "steer_tyre_load"],
                               speed_m_s=30 / 3.6, controller=IFFController(100.0, leak_rad_s=2),
                               elements=("lift-off", "stops", "dampers", "friction",
-                                        "saturation"))
+                                        "saturation"), integrator="exact")
 
 
 def _same_run(a, b, t_tol: float, y_tol: float):

@@ -8,7 +8,7 @@ import numpy as np
 
 from mixervib.cli.common import emit, load_model, save_plot, wrote
 from mixervib.cli.model import SPEED_KMH, plot_option, speed_option
-from mixervib.cli.options import choice, in_file, leg_option, number, out_file
+from mixervib.cli.options import choice, in_file, integrator_option, leg_option, number, out_file
 from mixervib.errors import AnalysisInputError
 
 ROAD_CLASSES = tuple("ABCDEFGH")
@@ -103,7 +103,8 @@ def cmd_ride(args):
              seed=0 if args.seed is None else args.seed, control=args.control, gain=args.gain,
              method=args.method, exposure_h=args.exposure_h, gd_n0=args.gd_n0,
              engine=engine, drum=drum, speed_end_kmh=args.speed_end, profile=profile,
-             leg=args.leg, coherence=coherence, nonlinear=elements)
+             leg=args.leg, coherence=coherence, nonlinear=elements,
+             integrator=args.integrator)
     d = r.to_dict()
     d["plot"] = save_plot(r.plot(), args.plot) if args.plot else None
     d["record_csv"] = wrote(r.write_record(args.record_csv)) if args.record_csv else None
@@ -177,6 +178,7 @@ def _ride_parser(add):
                         "dampers, friction, saturation (the last with --control iff) on the "
                         "time route; dampers and friction on the spectral route (equivalent "
                         "linearisation) [default: none]")
+    integrator_option(p)
     number(p, "--exposure-h", unit="h", default=8.0, lo=0.0, hi=24.0, lo_open=True,
            help="hours a day for A(8) and the daily VDV")
     number(p, "--gd-n0", unit="m^3", default=None, lo=GD_N0_RANGE[0], hi=GD_N0_RANGE[1],

@@ -154,3 +154,16 @@ def leg_option(p):
     p.add_argument("--leg", default="seat", metavar="NAME",
                    help="the actuator leg: seat, or one a vehicle file names (mixer-6x4: "
                         "cab_rear_mount) [default: seat]")
+
+
+INTEGRATOR_CHOICES = ("hermite", "exact")  # mixervib.vehicles.nonlinear.INTEGRATORS (tested)
+
+
+def integrator_option(p):
+    """--integrator: which integrator carries the nonlinear elements."""
+    choice(p, "--integrator", choices=INTEGRATOR_CHOICES, default="hermite",
+           help="with nonlinear elements: hermite (the linear part exact, the elements' "
+                "forces as inputs held by cubic Hermite polynomials within the step; fourth "
+                "order in --dt, within 1e-7 of the exact one at 1 kHz on a class D record), "
+                "or exact (each combination of the elements' regimes solved exactly, one "
+                "eigen-decomposition per combination met: 5 to 10 times slower)")

@@ -21,7 +21,8 @@ def cmd_shock(args):
     result = shock(model.car, args.event, args.height, args.speed, elements=elements,
                    events_per_day=args.events_per_day, length_m=args.bump_length,
                    days_per_year=args.days_per_year, years=args.years,
-                   start_age=args.start_age, controller=controller_of(args, model.car))
+                   start_age=args.start_age, controller=controller_of(args, model.car),
+                   integrator=args.integrator)
     payload = result.to_dict()
     payload["plot"] = save_plot(result.plot(), args.plot) if args.plot else None
     emit(args, payload, result.summary(), model)
@@ -66,7 +67,8 @@ def cmd_seat_bench(args):
     elements = applicable(args.nonlinear, elements, model.car, args.leg)
     result = seat_bench(model.car, road_class=args.road_class, speed_kmh=args.speed,
                         psd=psd, duration_s=args.duration, seed=args.seed,
-                        elements=elements, controller=controller_of(args, model.car))
+                        elements=elements, controller=controller_of(args, model.car),
+                        integrator=args.integrator)
     payload = result.to_dict()
     payload["plot"] = save_plot(result.plot(), args.plot) if args.plot else None
     emit(args, payload, result.summary(), model)

@@ -12,7 +12,7 @@ from mixervib.cli.model import (
     plot_option,
     speed_option,
 )
-from mixervib.cli.options import choice, leg_option, number
+from mixervib.cli.options import choice, integrator_option, leg_option, number
 
 
 def cmd_simulate(args):
@@ -36,7 +36,7 @@ def cmd_simulate(args):
                     length_m=args.bump_length, omega_rad_s=args.omega,
                     natural_omega_rad_s=natural)
     tr = _run_simulation(model.car, t, {args.input: ex.signal}, args.output, ex, elements,
-                         loads, controller)
+                         loads, controller, args.integrator)
     ts = tr.settling_time(args.output, reference=ex.reference) if ex.reference else None
     if ex.reference and ts is None:
         _warn(f"{args.output} has not settled within --duration {args.duration:g} s; "
@@ -89,7 +89,8 @@ def _nonlinear_text(tr, elements) -> str:
     return "\n".join(lines)
 
 
-def _run_simulation(car, t, inputs, output, ex, elements, loads, controller=None):
+def _run_simulation(car, t, inputs, output, ex, elements, loads, controller=None,
+                    integrator="hermite"):
     """The linear engine, or (a tyre's load asked, or nonlinear elements) the switched one;
     on the linear route a warning where a tyre's total load would go negative (its tyre
     forces from the same run)."""
@@ -104,7 +105,8 @@ def _run_simulation(car, t, inputs, output, ex, elements, loads, controller=None
     outputs = [output] + [f for f in tyre_force_names(car) if f != output]
     if elements or output in loads:
         tr = simulate_nonlinear(car, t, inputs, outputs, speed_m_s=ex.speed_m_s,
-                                elements=elements, controller=controller)
+                                elements=elements, controller=controller,
+                                integrator=integrator)
     else:
         ss = car.state_space()
         tr = simulate(ss if controller is None else closed_loop(ss, controller), t, inputs,
@@ -149,6 +151,7 @@ def nonlinear_options(p, default: str = "none"):
                         "of lift-off, stops, dampers, friction (leaf springs), saturation "
                         "(the IFF actuator's peak force and stroke, with --control iff); "
                         f"first-order hold [default: {default}]")
+    integrator_option(p)
     choice(p, "--control", choices=("none", "iff"), default="none",
            help="IFF on the actuator leg --leg (outputs actuator_force)")
     number(p, "--gain", unit="rad/s", default=20.0, lo=0.0, hi=1.0e9,

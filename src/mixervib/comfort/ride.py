@@ -86,7 +86,7 @@ def ride(car, road_class: str = "C", speed_kmh: float = 60.0, *, duration_s: flo
          exposure_h: float = 8.0, gd_n0: float | None = None, engine: Engine | None = None,
          drum: Drum | None = None, speed_end_kmh: float | None = None,
          profile=None, leg: str = "seat", coherence: Coherence | None = None,
-         nonlinear: Sequence[str] = ()) -> RideResult:
+         nonlinear: Sequence[str] = (), integrator: str = "hermite") -> RideResult:
     """The driver's whole-body vibration for one road, speed and controller.
 
     Parameters
@@ -119,6 +119,8 @@ def ride(car, road_class: str = "C", speed_kmh: float = 60.0, *, duration_s: flo
         Time route: the nonlinear elements (:data:`mixervib.vehicles.nonlinear.ELEMENTS`):
         tyres that lift off, stops, asymmetric dampers, leaf friction, and (with
         ``control="iff"``) the actuator's saturation with anti-windup.
+    integrator : {"hermite", "exact"}
+        Time route with ``nonlinear``: :data:`mixervib.vehicles.nonlinear.INTEGRATORS`.
     """
     gain, level = _checked(method, speed_kmh, duration_s, exposure_h, control, gain, gd_n0,
                            road_class, speed_end_kmh, profile)
@@ -142,7 +144,7 @@ def ride(car, road_class: str = "C", speed_kmh: float = 60.0, *, duration_s: flo
     f, psd, w2 = _spectra(system, speed_kmh / 3.6, level, outs, tracks)
     run = _Run(method, road_class if gd_n0 is None else None, float(speed_kmh),
                float(duration_s), control, float(gain), float(exposure_h), level, leg,
-               None if tracks is None else tracks.describe(), tuple(nonlinear))
+               None if tracks is None else tracks.describe(), tuple(nonlinear), integrator)
     if method == "spectral":
         result = _spectral(run, system, harmonics, f, psd, w2, outs)
         return result if equivalent is None else replace(
@@ -233,6 +235,7 @@ class _Run:
     leg: str = "seat"
     tracks: str | None = None
     nonlinear: tuple = ()
+    integrator: str = "hermite"
 
 
 def output_psds(system, v: float, level: float, outs: list[str], tracks=None):
@@ -350,7 +353,7 @@ def _time(run: _Run, car, system, harmonics, outs, f, weighted_psd, seed, speed_
         ctrl = IFFController(run.gain, leg=run.leg) if run.control == "iff" else None
         loads = [tyre_load_name(ty.input) for ty in car.tyres()]
         tr = simulate_nonlinear(car, t, inputs, outs + loads, elements=run.nonlinear,
-                                controller=ctrl)
+                                controller=ctrl, integrator=run.integrator)
     else:
         tr = simulate(system, t, inputs, outputs=outs)
     keep = t >= SETTLE_S

@@ -197,11 +197,11 @@ class SeatBenchResult(Result):
 def seat_bench(car, *, road_class: str = "C", speed_kmh: float = 60.0, psd=None,
                duration_s: float = 60.0, seed: int = 0,
                elements: Sequence[str] = ("stops", "dampers", "friction"),
-               controller=None) -> SeatBenchResult:
+               controller=None, integrator: str = "hermite") -> SeatBenchResult:
     """The seat of ``car`` on the bench, driven by its cab floor on ``road_class`` at
     ``speed_kmh`` (or by ``psd``: (f Hz, (m/s^2)^2/Hz) of a measured floor) for
     ``duration_s`` with the nonlinear ``elements`` of its seat (lift-off has no meaning
-    here and is left out)."""
+    here and is left out); ``integrator``: :data:`mixervib.vehicles.nonlinear.INTEGRATORS`."""
     within("duration", duration_s, 5.0, 3600.0, "s")
     bench = bench_vehicle(car)
     if psd is None:
@@ -217,7 +217,8 @@ def seat_bench(car, *, road_class: str = "C", speed_kmh: float = 60.0, psd=None,
     a = np.append(a, a[0])[:t.size]  # the record is periodic
     used = tuple(e for e in elements if e != "lift-off")
     tr = simulate_nonlinear(bench, t, {"table_force": PLATFORM_KG * a},
-                            ["seat_acc", "platform_acc"], elements=used, controller=controller)
+                            ["seat_acc", "platform_acc"], elements=used, controller=controller,
+                            integrator=integrator)
     seat_w = weight_signal(tr["seat_acc"], FS_HZ, "Wk")
     floor_w = weight_signal(tr["platform_acc"], FS_HZ, "Wk")
     fw, pff = sps.welch(tr["platform_acc"], FS_HZ, nperseg=2048)

@@ -112,12 +112,12 @@ class ShockResult(Result):
 def shock(car, event: str, height_m: float, speed_kmh: float, *,
           elements: Sequence[str] = (), events_per_day: float = 1.0,
           length_m: float | None = None, days_per_year: float = 240.0, years: int = 40,
-          start_age: float = 20.0, controller=None) -> ShockResult:
+          start_age: float = 20.0, controller=None, integrator: str = "hermite") -> ShockResult:
     """``car`` meets ``event`` (pothole, hump, kerb) of ``height_m`` (a pothole's depth, a
     kerb's rise) at ``speed_kmh``, its tyres in turn; the seat's response at 1 kHz with
     the nonlinear ``elements`` (and an IFF ``controller``); the doses for
     ``events_per_day`` such events on ``days_per_year`` days over ``years`` from
-    ``start_age``."""
+    ``start_age``; ``integrator``: :data:`mixervib.vehicles.nonlinear.INTEGRATORS`."""
     one_of("event", event, tuple(EVENTS))
     within("height", height_m, 1e-3, HEIGHT_MAX_M[event], "m")
     within("speed", speed_kmh, 1.0, 120.0, "km/h")
@@ -134,7 +134,8 @@ def shock(car, event: str, height_m: float, speed_kmh: float, *,
     check_nonlinear_steps(t.size)
     outs = [o for o, _, _ in AXES.values() if o in car.state_space().outputs]
     tr = simulate_nonlinear(car, t, {"road": ex.signal}, outs, speed_m_s=v,
-                            elements=tuple(elements), controller=controller)
+                            elements=tuple(elements), controller=controller,
+                            integrator=integrator)
     seat = {axis: tr[o] for axis, (o, _, _) in AXES.items() if o in outs}
     peaks = {axis: float(np.abs(a).max()) for axis, a in seat.items()}
     vdv = {axis: metrics.vdv(weight_signal(seat[axis], FS_HZ, AXES[axis][1]), FS_HZ)

@@ -58,6 +58,7 @@ class SwitchedResult:
     corrections: np.ndarray | None = None  # (elements, samples): each one's f, N
     regimes: np.ndarray | None = None  # (elements, samples): each one's regime
     grazings: list = field(default_factory=list)  # (time s, element) held to a step's end
+    integrator: str = "exact"  # which integrator made it
 
 
 def simulate_switched(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
@@ -101,20 +102,26 @@ def simulate_switched(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
 
 def _outputs(C, Dw, elements, zs, regimes, dt, events) -> SwitchedResult:
     y = np.hstack([C, Dw]) @ zs
-    forces = np.empty((len(elements), zs.shape[1]))
     corrections = np.zeros((len(elements), zs.shape[1]))
-    away = np.empty(len(elements))
+    rows, at = [], []  # each element's correction in each regime it visited
     for j, e in enumerate(elements):
-        f = corrections[j]
-        for r in np.flatnonzero(np.bincount(regimes[j])):  # the regimes it visited
+        for r in np.flatnonzero(np.bincount(regimes[j])):
             c = e.correction(int(r))
             if c is not None:
-                at = regimes[j] == r
-                f[at] = c @ zs[:, at]
-        if getattr(e, "out", None) is not None:  # a clamp adds no force of its own
-            y += np.outer(e.out, f)
-        forces[j] = e.reported(regimes[j], zs)
-        away[j] = np.count_nonzero(regimes[j] != getattr(e, "initial", 0)) * dt
+                rows.append(c)
+                at.append((j, int(r)))
+    if rows:  # one product for all of them, then each where its regime was
+        values = np.array(rows) @ zs
+        for (j, r), v in zip(at, values, strict=True):
+            here = regimes[j] == r
+            corrections[j, here] = v[here]
+    outs = [(j, e.out) for j, e in enumerate(elements) if getattr(e, "out", None) is not None]
+    if outs:  # a clamp adds no force of its own
+        y += np.array([o for _, o in outs]).T @ corrections[[j for j, _ in outs]]
+    forces = np.array([e.reported(regimes[j], zs) for j, e in enumerate(elements)])
+    forces = forces.reshape(len(elements), zs.shape[1])
+    away = np.array([np.count_nonzero(regimes[j] != getattr(e, "initial", 0)) * dt
+                     for j, e in enumerate(elements)])
     return SwitchedResult(y, forces, away, events, zs[:C.shape[1]], corrections, regimes)
 
 

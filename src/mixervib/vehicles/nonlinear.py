@@ -10,12 +10,15 @@ is the exact limit: with no element acting the response is the linear engine's.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from mixervib.checks import one_of
 from mixervib.errors import AnalysisInputError, suggest
+from mixervib.linear.corrected import corrected_model, simulate_corrected
 from mixervib.linear.switched import Clamp, Slider, simulate_switched
 from mixervib.linear.time import (
     TimeResponse,
@@ -27,8 +30,14 @@ from mixervib.linear.time import (
 from mixervib.vehicles.elements import ACTUATOR_OUTPUT, contacts_of
 
 NONLINEAR_MAX_STEPS = 1_000_000
-"""The switched integrator steps in Python (about 25 us a step): a limit that keeps a run
-within about half a minute."""
+"""A limit that keeps a run's memory (the states and inputs at every sample, about 0.6 GB
+at this many steps for mixer-6x4) and time (16 s of record a second by the hermite
+integrator with every element on class D, about 8 by the exact one) within bounds."""
+INTEGRATORS = ("hermite", "exact")
+"""The nonlinear integrators: ``hermite`` (:mod:`mixervib.linear.corrected`: the linear
+part exact, the elements' forces as inputs corrected within the step; the exact one where
+it does not apply) and ``exact`` (:mod:`mixervib.linear.switched`: each regime's own
+exact solution, one eigen-decomposition per combination of regimes met)."""
 ELEMENTS = ("lift-off", "stops", "dampers", "friction", "saturation")
 """The nonlinear elements of issue 15, in the order of the command line's list."""
 
@@ -118,6 +127,7 @@ class NonlinearResponse(TimeResponse):
     saturation: dict = field(default_factory=dict)
     events: tuple = ()
     grazings: tuple = ()  # (time s, item): held in a regime to the step's end
+    integrator: str = "exact"  # the one that ran (INTEGRATORS)
 
     def to_dict(self) -> dict:
         def kind(name, regime):
@@ -131,20 +141,24 @@ class NonlinearResponse(TimeResponse):
                 **({"saturation": dict(self.saturation)} if self.saturation else {}),
                 "events": [{"t_s": t, "item": n, "event": kind(n, r)}
                            for t, n, r in self.events if not n.endswith(".damper")],
-                "grazings": [{"t_s": t, "item": n} for t, n in self.grazings]}
+                "grazings": [{"t_s": t, "item": n} for t, n in self.grazings],
+                "integrator": self.integrator}
 
 
 def simulate_nonlinear(car, t_s, inputs: Mapping, outputs: str | Sequence[str] | None = None,
                        *, speed_m_s: float | None = None,
                        elements: Sequence[str] = ("lift-off",),
-                       controller=None) -> NonlinearResponse:
+                       controller=None, integrator: str = "hermite") -> NonlinearResponse:
     """The response of ``car`` with the nonlinear ``elements`` (first-order hold of the
     inputs, from rest; ``elements=()``: the linear model) and, optionally, an IFF
     ``controller`` (:class:`~mixervib.control.iff.IFFController`) on its leg, whose
     force the ``saturation`` element limits (with anti-windup). The outputs may include
     each tyre's total load (:func:`tyre_load_name`, N, static load included) and, with a
     controller, ``actuator_force``; the result gives each tyre's time off the ground,
-    each stop's impacts, each leaf's friction, the actuator's saturation and the events."""
+    each stop's impacts, each leaf's friction, the actuator's saturation and the events.
+    ``integrator``: :data:`INTEGRATORS` (``hermite`` falls back to ``exact`` where it does
+    not apply; the result's ``integrator`` says which ran)."""
+    one_of("integrator", integrator, INTEGRATORS)
     unknown = [e for e in elements if e not in ELEMENTS]
     if unknown:
         raise AnalysisInputError(f"elements {unknown}: unknown; accepted: "
@@ -164,7 +178,7 @@ def simulate_nonlinear(car, t_s, inputs: Mapping, outputs: str | Sequence[str] |
                                      f"{suggest(o, model_outputs + tuple(loads))}")
     u = assemble_inputs(ss, t, inputs, speed_m_s)
     picked = [model_outputs.index(o) for o in names if o not in loads]  # only these
-    contacts, res = run_switched(car, u, dt, elements, picked, controller)
+    contacts, res = run_switched(car, u, dt, elements, picked, controller, integrator)
     rows = [res.forces[loads.index(o)] if o in loads else
             res.y[picked.index(model_outputs.index(o))] for o in names]
     units = tuple("N" if o in loads or o == ACTUATOR_OUTPUT else
@@ -175,11 +189,12 @@ def simulate_nonlinear(car, t_s, inputs: Mapping, outputs: str | Sequence[str] |
 
 def _summaries(car, contacts, res, dt) -> dict:
     n_t = len(car.tyres())
-    impacts = {c.name: {"count": sum(1 for _, n, r in res.events if n == c.name and r),
+    entered = Counter(n for _, n, r in res.events if r)  # events into a regime other than 0
+    impacts = {c.name: {"count": entered[c.name],
                         "peak_force_n": float(res.forces[j].max()),
                         "closed_s": float(res.open_s[j])}
                for j, c in enumerate(contacts) if getattr(c, "added", False)}
-    saturation = {c.name: {"count": sum(1 for _, n, r in res.events if n == c.name and r),
+    saturation = {c.name: {"count": entered[c.name],
                            "saturated_s": float(res.open_s[j]), "limit_n": c.limit,
                            "peak_force_n": float(np.abs(res.forces[j]).max())}
                   for j, c in enumerate(contacts) if isinstance(c, Clamp)}
@@ -188,13 +203,13 @@ def _summaries(car, contacts, res, dt) -> dict:
             "stop_impacts": impacts, "leaf_friction": _leaf_summary(contacts, res, dt),
             "saturation": saturation,
             "events": tuple(ev for ev in res.events if ".leaf" not in ev[1]),
-            "grazings": tuple(res.grazings)}
+            "grazings": tuple(res.grazings), "integrator": res.integrator}
 
 
-def run_switched(car, u, dt, elements, picked, controller=None):
+def run_switched(car, u, dt, elements, picked, controller=None, integrator="hermite"):
     """The switched integrator on ``car``'s elements (tyres always, fixed unless lift-off
     is asked for), the outputs ``picked`` only (the model's, then ``actuator_force``
-    with a controller): (elements, result)."""
+    with a controller): (elements, result). ``integrator``: :data:`INTEGRATORS`."""
     ss = car.state_space()
     fo, contacts = contacts_of(car, ("lift-off", *elements), controller)
     n_t = len(car.tyres())
@@ -206,8 +221,11 @@ def run_switched(car, u, dt, elements, picked, controller=None):
     Dw = np.hstack([fo.D[:, :m], fo.D_dot[:, :m], np.zeros((fo.D.shape[0], 1))])[picked]
     x0 = _initial_state(ss, None, None, u)
     x0 = np.concatenate([x0, np.zeros(fo.A.shape[0] - x0.size)])  # sliders, integrator
-    return contacts, simulate_switched(fo.A, Bw, fo.C[picked], Dw, contacts, u, dt, x0,
-                                       np.gradient(u, dt, axis=1))
+    args = (fo.A, Bw, fo.C[picked], Dw, contacts, u, dt, x0, np.gradient(u, dt, axis=1))
+    model = corrected_model(fo.A, Bw, contacts, dt) if integrator == "hermite" else None
+    if model is None:
+        return contacts, simulate_switched(*args)
+    return contacts, simulate_corrected(*args, model=model)
 
 
 def leaf_pack(contacts, res, name: str) -> tuple[list[int], np.ndarray, np.ndarray]:

@@ -15,7 +15,8 @@ else the twins.
 - :func:`quiet_steps`: the switched integrator's steps between events;
 - :func:`locate`: the first event inside a step of the switched integrator;
 - :func:`grid_steps`, :func:`scaled_copy`: a record's time grid and inputs checked in one
-  pass each.
+  pass each;
+- :func:`corrected_run`: the hermite integrator's whole record, its events included.
 
 And one kernel generated per shape (:mod:`~mixervib.linear.kernels.generated`): the time
 response's recursion with every modal state a scalar, returned by
@@ -24,7 +25,17 @@ response's recursion with every modal state a scalar, returned by
 
 from __future__ import annotations
 
-from mixervib.linear.kernels import events, givens, jacobi, recursion, residue, signals, switched
+from mixervib.linear.kernels import (
+    corrected,
+    events,
+    givens,
+    hermite,
+    jacobi,
+    recursion,
+    residue,
+    signals,
+    switched,
+)
 from mixervib.linear.kernels._numba import njit
 from mixervib.linear.kernels.generated import kernel_for as generated_recursion
 from mixervib.linear.kernels.givens import FRF_LANES, givens_pattern
@@ -44,6 +55,7 @@ TWINS = {
     "locate": (events.locate_compiled, events.locate_numpy),
     "grid_steps": (signals.grid_steps_compiled, signals.grid_steps_numpy),
     "scaled_copy": (signals.scaled_copy_compiled, signals.scaled_copy_numpy),
+    "corrected_run": (hermite.run_compiled, corrected.run_numpy),
 }
 """Each kernel's (compiled, numpy twin); the compiled one is None without numba."""
 
@@ -64,6 +76,7 @@ quiet_steps = chosen("quiet_steps")
 locate = chosen("locate")
 grid_steps = chosen("grid_steps")
 scaled_copy = chosen("scaled_copy")
+corrected_run = chosen("corrected_run")
 
 
 def available() -> bool:
@@ -72,6 +85,6 @@ def available() -> bool:
 
 
 __all__ = ["COMPILED", "FRF_LANES", "SPECTRA_BLOCK", "TWINS", "available", "chosen",
-           "generated_recursion", "givens_pattern", "grid_steps", "locate", "modal_recursion",
-           "quiet_steps", "residue_spectra", "residue_sums", "scaled_copy",
+           "corrected_run", "generated_recursion", "givens_pattern", "grid_steps", "locate",
+           "modal_recursion", "quiet_steps", "residue_spectra", "residue_sums", "scaled_copy",
            "second_order_frf", "symmetric_eigvals", "window_peak"]

@@ -287,9 +287,11 @@ def case_modes_variants(car, n_variants, repeat):
 
 
 def case_nonlinear(duration_s, repeat):
-    """mixer-6x4 on a rough road with lift-off, stops and dampers: the switched integrator
-    against solve_ivp (LSODA; Radau and BDF not timed in this row) at rtol 1e-8 on the same
-    equations written out (mixervib.vehicles.reference.nonlinear_rhs)."""
+    """mixer-6x4 on a rough road with lift-off, stops and dampers: the hermite integrator
+    (the default) against solve_ivp (LSODA; Radau and BDF not timed in this row) at rtol
+    1e-8 on the same equations written out (mixervib.vehicles.reference.nonlinear_rhs);
+    the exact integrator timed beside it (``exact_s``, and its seat against the hermite
+    one's, ``exact_vs_hermite``)."""
     from scipy.integrate import solve_ivp
 
     from mixervib.linear.time import assemble_inputs, time_grid
@@ -306,8 +308,12 @@ def case_nonlinear(duration_s, repeat):
     road = {"road": lambda tt: np.interp(tt, t, x)}
     v = 50 / 3.6
     elements = ("lift-off", "stops", "dampers")
-    ours = timed(lambda: simulate_nonlinear(car, t, road, ["seat_disp"], speed_m_s=v,
-                                            elements=elements).y, max(1, repeat // 3))
+    def run(integrator):
+        return lambda: simulate_nonlinear(car, t, road, ["seat_disp"], speed_m_s=v,
+                                          elements=elements, integrator=integrator).y
+
+    ours = timed(run("hermite"), max(1, repeat // 3))
+    exact = timed(run("exact"), max(1, repeat // 3))
     text = shipped_text("mixer-6x4")
     dampers = dampers_of(text)
     u = assemble_inputs(car.state_space(), t, road, v)
@@ -323,16 +329,18 @@ def case_nonlinear(duration_s, repeat):
     peak = np.abs(base[3]).max()
     return row(f"nonlinear, mixer-6x4 with lift-off, stops, dampers, {duration_s:g} s at 1 kHz",
                ours, "scipy solve_ivp (LSODA, rtol 1e-8)", base,
-               float(np.abs(ours[3] - base[3]).max() / peak))
+               float(np.abs(ours[3] - base[3]).max() / peak), exact_s=exact[0],
+               exact_vs_hermite=rel_error(ours[3], exact[3]))
 
 
 def case_nonlinear_every(duration_s, repeat):
     """mixer-6x4 with every element acting (lift-off, stops and end stops, dampers, both
     drive packs' friction, the seat's IFF loop at g = 300 saturating) on ISO 8608 class D
-    at 60 km/h: the switched integrator against the hybrid solve_ivp of
+    at 60 km/h: the hermite integrator (the default) against the hybrid solve_ivp of
     mixervib.vehicles.hybrid_reference, LSODA at rtol 1e-9: of LSODA, BDF and Radau the
     fastest within 1e-6 of Radau at rtol 1e-10 on this record's seat (docs/nonlinear.md);
-    ours also timed over 60 s (the issue's record)."""
+    ours also timed over 60 s (the issue's record, ``seconds_60``: the median of three), and
+    the exact integrator on both records beside it."""
     from mixervib.control.iff import IFFController
     from mixervib.excitation.road import iso8608_profile
     from mixervib.linear.time import assemble_inputs, time_grid
@@ -344,18 +352,22 @@ def case_nonlinear_every(duration_s, repeat):
 
     car, text, v, gain = load_vehicle("mixer-6x4"), shipped_text("mixer-6x4"), 60 / 3.6, 300.0
 
-    def ours_on(t):
+    def ours_on(t, integrator="hermite"):
         prof = iso8608_profile("D", length_m=v * t[-1] + 50.0, dx_m=0.05, seed=3)
         road = {"road": lambda tt: np.interp(v * np.asarray(tt), prof.x_m, prof.z_m)}
         return road, lambda: simulate_nonlinear(
             car, t, road, ["seat_disp", "actuator_force"], speed_m_s=v,
             controller=IFFController(gain, leak_rad_s=2.0),
-            elements=("lift-off", "stops", "dampers", "friction", "saturation")).y
+            elements=("lift-off", "stops", "dampers", "friction", "saturation"),
+            integrator=integrator).y
 
     t = time_grid(duration_s, 1e-3)
     road, run = ours_on(t)
     ours = timed(run, max(1, repeat // 3))
-    long = timed(ours_on(time_grid(60.0, 1e-3))[1], 1)
+    exact = timed(ours_on(t, "exact")[1], max(1, repeat // 3))
+    minute = time_grid(60.0, 1e-3)
+    long = timed(ours_on(minute)[1], 3)
+    long_exact = timed(ours_on(minute, "exact")[1], 1)
     dampers = dampers_of(text)
     iff = seat_iff(text, gain, 2.0)
     base = timed(lambda: hybrid_solution(
@@ -366,7 +378,10 @@ def case_nonlinear_every(duration_s, repeat):
     force = float(np.abs(ours[3][1] + iff.gain * base[3][-1]).max() / iff.limit)
     return row(f"nonlinear, mixer-6x4, every element, class D 60 km/h, {duration_s:g} s",
                ours, "hybrid solve_ivp (LSODA, rtol 1e-9)", base, rel_error(ours[3][0], seat),
-               seconds_60=long[0], actuator_force_error=force)
+               seconds_60=long[0], seconds_60_spread=[long[1], long[2]],
+               seconds_60_exact=long_exact[0], exact_s=exact[0],
+               exact_vs_hermite=rel_error(ours[3][0], exact[3][0]),
+               exact_vs_baseline=rel_error(exact[3][0], seat), actuator_force_error=force)
 
 
 STREAM_SCRIPT = """

@@ -296,7 +296,7 @@ def simulate_corrected(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
     R = np.empty((len(elements), N), dtype=np.int64)
     x, reg = np.array(x0, dtype=float), m.init.copy()
     X[:, 0], R[:, 0] = x, reg
-    buffers = (np.empty((4096, 3)), np.empty((256, 2)))
+    buffers = (np.empty((32768, 3)), np.empty((1024, 2)))
     used = np.flatnonzero(np.any(u != 0.0, axis=1))  # inputs zero throughout: skipped
     arrays, u_used = m.arrays(used), np.ascontiguousarray(u[used])
     events, grazings, k = [], [], 1

@@ -215,8 +215,11 @@ def _rate(A0, B0, Ut, S, r, x, w, c, xd):
             xd[i] += Ut[S[l], i] * c[l]
 
 
-_dot, _active = inlined(_dot, _active)
-(_phi_gains, _term_ends, _lu, _lu_solve, _system, _whole, _part, _rate) = helpers(
-    _phi_gains, _term_ends, _lu, _lu_solve, _system, _whole, _part, _rate)
+# The products' sums reassociated (vectorised: the whole step 2x quicker), not the
+# phi-functions' differences, which cancel.
+_dot, _active = inlined(_dot, _active, reassociate=True)
+_phi_gains = helpers(_phi_gains)[0]
+(_term_ends, _lu, _lu_solve, _system, _whole, _part, _rate) = helpers(
+    _term_ends, _lu, _lu_solve, _system, _whole, _part, _rate, reassociate=True)
 active, phi_gains, term_ends, whole, part, rate = (_active, _phi_gains, _term_ends, _whole,
                                                    _part, _rate)

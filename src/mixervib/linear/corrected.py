@@ -37,13 +37,11 @@ from scipy.linalg import expm
 
 from mixervib.errors import AnalysisInputError
 from mixervib.linear import kernels
-from mixervib.linear.elements import Clamp, Contact, Damper, Slider
 from mixervib.linear.kernels import corrected
 from mixervib.linear.switched import MAX_EVENTS_PER_STEP, SwitchedResult, _outputs
 from mixervib.linear.switched_modes import foh
 
 COND_LIMIT = 1e8  # the first regime's eigenvectors, as the linear engine's modal form
-KINDS = {Contact: 0, Damper: 1, Slider: 2, Clamp: 2}  # how an element leaves a regime
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,10 +121,6 @@ def _pairs(e, regime):
     return out + (e.stamps(regime) if hasattr(e, "stamps") else [])
 
 
-def _regimes(e) -> int:
-    return len(e.rates) if isinstance(e, Damper) else (2 if isinstance(e, Contact) else 3)
-
-
 def _difference(e, regime, init):
     """The one (column, row) by which ``regime`` differs from ``init``, () where they are
     the same (a damper's rate unchanged past a knee), None where it is more than one
@@ -144,7 +138,9 @@ def _difference(e, regime, init):
 def _elements(elements, n_x, nz):
     """The base's terms (every element in its first regime), each regime's term and
     guard: (base, cols, rows, tables) or None."""
-    E, R = len(elements), max(_regimes(e) for e in elements) if elements else 1
+    if not all(hasattr(e, "leaving") and hasattr(e, "held") for e in elements):
+        return None  # an element that does not say how it leaves its regimes
+    E, R = len(elements), max(e.regimes for e in elements) if elements else 1
     base = np.zeros((n_x, nz))
     cols, rows, index = [], [], {}
     term, gtype = -np.ones((E, R), dtype=np.int64), -np.ones((E, R), dtype=np.int64)
@@ -156,7 +152,7 @@ def _elements(elements, n_x, nz):
             base += np.outer(col, row)
         if e.fixed:
             continue
-        for r in range(_regimes(e)):
+        for r in range(e.regimes):
             gtype[j, r], g0[j, r], g1[j, r], glo[j, r], ghi[j, r] = e.guard(r)
             if r == init:
                 continue
@@ -171,9 +167,8 @@ def _elements(elements, n_x, nz):
                 cols.append(d[0])
                 rows.append(d[1])
             term[j, r] = index[key]
-    kind = np.array([KINDS[type(e)] for e in elements], dtype=np.int64)
-    held = np.array([e.index if isinstance(e, (Slider, Clamp)) and not e.fixed else -1
-                     for e in elements], dtype=np.int64)
+    kind = np.array([e.leaving for e in elements], dtype=np.int64)
+    held = np.array([-1 if e.fixed else e.held for e in elements], dtype=np.int64)
     init = np.array([getattr(e, "initial", 0) for e in elements], dtype=np.int64)
     tables = (kind, init, term, gtype, g0, g1, glo, ghi, held)
     return base, np.array(cols).T.reshape(n_x, -1), np.array(rows).reshape(-1, nz), tables

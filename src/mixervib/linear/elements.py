@@ -7,6 +7,11 @@ positive while its regime holds, and the terms it adds to the model in each regi
 - :class:`Slider`: a Jenkins element (spring and Coulomb slider) of a leaf's friction;
 - :class:`Clamp`: a controller's integrator that stops while its force is at its limit
   (an actuator's saturation with anti-windup).
+
+Each also says, for the hermite integrator (:mod:`mixervib.linear.corrected`), how many
+regimes it has (``regimes``), how it leaves one (``leaving``: 0 toggles, 1 to the next
+interval, 2 stuck to slipping the way its force pushes and back) and which state of its
+own its threshold holds while it is away from its first regime (``held``, -1 none).
 """
 
 from __future__ import annotations
@@ -49,6 +54,10 @@ class Contact(_Switching):
     out: np.ndarray
     added: bool = False
     fixed: bool = False  # never changes (its force reported, the linear model's)
+
+    regimes = 2
+    leaving = 0  # how it leaves a regime (the hermite integrator's code): it toggles
+    held = -1  # no state of its own held by its threshold
 
     @property
     def sign(self) -> float:
@@ -93,6 +102,13 @@ class Damper(_Switching):
     state: np.ndarray
     out: np.ndarray
     fixed: bool = False
+
+    leaving = 1  # to the interval next to the edge it reaches
+    held = -1
+
+    @property
+    def regimes(self) -> int:
+        return len(self.rates)
 
     @property
     def initial(self) -> int:
@@ -151,6 +167,13 @@ class Slider(_Switching):
     fixed: bool = False
 
     initial = 0  # stuck at rest
+    regimes = 3
+    leaving = 2  # stuck: slips the way its force pushes; slipping: sticks
+
+    @property
+    def held(self) -> int:
+        """While it slips, its force is +-slip: its position, held so by the threshold."""
+        return self.index
 
     def correction(self, regime: int):
         return self.k * self.travel
@@ -201,6 +224,13 @@ class Clamp(_Switching):
     fixed: bool = False
 
     initial = 0
+    regimes = 3
+    leaving = 2  # free: clamps the way its force pushes; clamped: is released
+
+    @property
+    def held(self) -> int:
+        """While clamped, its force is +-limit: its integrator, held so."""
+        return self.index
 
     def correction(self, regime: int):
         return None

@@ -38,7 +38,7 @@ from scipy.linalg import expm
 from mixervib.errors import AnalysisInputError
 from mixervib.linear import kernels
 from mixervib.linear.kernels import corrected
-from mixervib.linear.switched import MAX_EVENTS_PER_STEP, SwitchedResult, _outputs
+from mixervib.linear.switched import MAX_EVENTS_PER_STEP, SwitchedResult, switched_result
 from mixervib.linear.switched_modes import foh
 
 COND_LIMIT = 1e8  # the first regime's eigenvectors, as the linear engine's modal form
@@ -77,10 +77,7 @@ class CorrectedModel:
     g1: np.ndarray
     glo: np.ndarray  # (E, R)
     ghi: np.ndarray
-    gi: np.ndarray  # (E, R, 2, L) int: the guard rows' nonzero entries
-    gv: np.ndarray  # (E, R, 2, L): their values
-    gn: np.ndarray  # (E, R, 2) int: how many
-    held: np.ndarray  # (E,) int: a slider's or clamp's own state (-1 none), see below
+    held: np.ndarray  # (E,) int: the state its threshold holds away from regime 0, or -1
     h: float
     _arrays: dict | None = None  # the kernels' arrays, by the inputs they keep
 
@@ -91,7 +88,8 @@ class CorrectedModel:
     def arrays(self, inputs=None) -> tuple:
         """The arrays in the order of :data:`mixervib.linear.kernels.corrected.FIELDS`,
         with only the ``inputs`` (indices; default all) among the columns of w = [u; u'; 1]
-        (a record's inputs that are zero throughout add nothing: the run skips them)."""
+        (a record's inputs that are zero throughout add nothing: the run skips them), the
+        guards' rows also as their nonzero entries (gi, gv, gn: indices, values, counts)."""
         m = (self.B0.shape[1] - 1) // 2
         key = tuple(range(m)) if inputs is None else tuple(int(i) for i in inputs)
         if self._arrays is None:
@@ -274,8 +272,7 @@ def corrected_model(A, Bw, elements, h: float) -> CorrectedModel | None:
     c = np.ascontiguousarray
     return CorrectedModel(c(A0), c(B0), c(U), c(Rx), c(Rw), c(RxA), c(Rx @ B0), c(Rx @ U),
                           c(phi), c(ga), c(gb), c(M), c(K), c(ev), c(V), c(Vinv),
-                          c(Vinv @ B0), c(Uq), c(Rq), c(RU), *tables[:8],
-                          *_sparse(*tables[4:6]), tables[8], float(h))
+                          c(Vinv @ B0), c(Uq), c(Rq), c(RU), *tables, float(h))
 
 
 def simulate_corrected(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
@@ -310,7 +307,7 @@ def simulate_corrected(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
     names = [e.name for e in elements]
     named = [(t, names[j], r) for t, j, r in events]
     zs = np.vstack([X, u, u_dot, np.ones((1, N))])
-    out = _outputs(C, Dw, elements, zs, R, dt, named)
+    out = switched_result(C, Dw, elements, zs, R, dt, named)
     out.grazings = [(t, names[j]) for t, j in grazings]
     out.integrator = "hermite"
     return out

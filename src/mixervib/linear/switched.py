@@ -43,6 +43,7 @@ from mixervib.linear.switched_modes import Modes
 __all__ = ["Clamp", "Contact", "Damper", "Slider", "SwitchedResult", "simulate_switched"]
 
 MAX_EVENTS_PER_STEP = 16  # more is an element chattering on its threshold
+OUTPUT_BLOCK = 65536  # samples of the elements' corrections computed at once (memory)
 
 
 @dataclass
@@ -95,12 +96,15 @@ def simulate_switched(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
         modes.settle(quiet, dt, steps)
         k += 1
     zs = np.vstack([X, u, u_dot, np.ones((1, N))])
-    out = _outputs(C, Dw, elements, zs, regimes, dt, events)
+    out = switched_result(C, Dw, elements, zs, regimes, dt, events)
     out.grazings = grazings
     return out
 
 
-def _outputs(C, Dw, elements, zs, regimes, dt, events) -> SwitchedResult:
+def switched_result(C, Dw, elements, zs, regimes, dt, events) -> SwitchedResult:
+    """The result of either integrator from the states and inputs z at the samples (zs) and
+    each element's regime there: the outputs with the elements' corrections, each
+    element's force and time away from its first regime."""
     y = np.hstack([C, Dw]) @ zs
     corrections = np.zeros((len(elements), zs.shape[1]))
     rows, at = [], []  # each element's correction in each regime it visited
@@ -110,11 +114,12 @@ def _outputs(C, Dw, elements, zs, regimes, dt, events) -> SwitchedResult:
             if c is not None:
                 rows.append(c)
                 at.append((j, int(r)))
-    if rows:  # one product for all of them, then each where its regime was
-        values = np.array(rows) @ zs
-        for (j, r), v in zip(at, values, strict=True):
-            here = regimes[j] == r
-            corrections[j, here] = v[here]
+    rows = np.array(rows)
+    for k in range(0, zs.shape[1] if len(rows) else 0, OUTPUT_BLOCK):
+        block = slice(k, k + OUTPUT_BLOCK)  # one product for all of them, block by block
+        for (j, r), v in zip(at, rows @ zs[:, block], strict=True):
+            here = regimes[j, block] == r
+            corrections[j, block][here] = v[here]
     outs = [(j, e.out) for j, e in enumerate(elements) if getattr(e, "out", None) is not None]
     if outs:  # a clamp adds no force of its own
         y += np.array([o for _, o in outs]).T @ corrections[[j for j, _ in outs]]

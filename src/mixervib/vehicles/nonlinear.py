@@ -30,9 +30,10 @@ from mixervib.linear.time import (
 from mixervib.vehicles.elements import ACTUATOR_OUTPUT, contacts_of
 
 NONLINEAR_MAX_STEPS = 1_000_000
-"""A limit that keeps a run's memory (the states and inputs at every sample, about 0.6 GB
-at this many steps for mixer-6x4) and time (16 s of record a second by the hermite
-integrator with every element on class D, about 8 by the exact one) within bounds."""
+"""A limit that keeps a run's memory (the states, inputs, regimes and forces at every
+sample: 1.25 GB peak measured at 600,000 steps of mixer-6x4 with every element, so about
+2 GB at this many) and time within bounds (with every element on class D the hermite
+integrator runs about 80 s of record a second, the exact one 6 to 10)."""
 INTEGRATORS = ("hermite", "exact")
 """The nonlinear integrators: ``hermite`` (:mod:`mixervib.linear.corrected`: the linear
 part exact, the elements' forces as inputs corrected within the step; the exact one where

@@ -1,6 +1,7 @@
 """Verification rows of the nonlinear ride (issue 15): the spine models against the
-standard's test signal, the leaf's loop against its closed form, the switched integrator
-against the linear engine, the seat bench against the base-excited seat."""
+standard's test signal, the leaf's loop against its closed form, both nonlinear
+integrators against the linear engine and the hermite one against the exact one, the seat
+bench against the base-excited seat."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from mixervib.linear import signals
 from mixervib.linear.time import simulate, time_grid
 from mixervib.vehicles.catalogue import load_vehicle
 from mixervib.vehicles.leaf import iwan_force, iwan_from_fancher, iwan_loop_area
-from mixervib.vehicles.nonlinear import simulate_nonlinear
+from mixervib.vehicles.nonlinear import ELEMENTS, INTEGRATORS, simulate_nonlinear
 from mixervib.verification.check import Check, _rel
 
 
@@ -51,21 +52,39 @@ def _switched() -> list[Check]:
     t = time_grid(1.5, 1e-3)
     road = {"road": signals.bump(0.005, 0.5, 10.0)}
     lin = simulate(car, t, road, outputs=["seat_acc"], speed_m_s=10.0, hold="foh")
-    nl = simulate_nonlinear(car, t, road, ["seat_acc"], speed_m_s=10.0,
-                            elements=("lift-off",))
+    quiet = {i: simulate_nonlinear(car, t, road, ["seat_acc"], speed_m_s=10.0,
+                                   elements=("lift-off",), integrator=i).y[0]
+             for i in INTEGRATORS}
     bench = seat_bench(load_vehicle("mixer-6x4"), duration_s=10.0, elements=())
     v = load_vehicle("mixer-6x4").spec.values
     m, k, c = v["seat.mass"], v["seat.suspension.k"], v["seat.suspension.c"]
     w = 2 * np.pi * bench.f_hz
     closed = np.abs(k + 1j * c * w) / np.abs(k - m * w**2 + 1j * c * w)
     return [
-        Check("switched integrator, no element acting (a 5 mm bump)",
-              "the linear engine (first-order hold)", _rel(nl.y[0], lin.y[0]), 1e-9,
-              float(np.abs(nl.y[0]).max())),
+        *[Check(f"{i} nonlinear integrator, no element acting (a 5 mm bump)",
+                "the linear engine (first-order hold)", _rel(y, lin.y[0]), 1e-9,
+                float(np.abs(y).max())) for i, y in quiet.items()],
+        _hermite_against_exact(),
         Check("seat bench: linear transmissibility of mixer-6x4's seat",
               "base-excited seat |k + icw| / |k - mw^2 + icw|", _rel(bench.linear, closed),
               1e-9, float(bench.linear.max())),
     ]
+
+
+def _hermite_against_exact() -> Check:
+    """mixer-6x4 over a 16 cm bump at 30 km/h with every element (the seat's IFF loop at
+    g = 100, leak 2 rad/s, saturating): the two integrators' seats at 1 kHz."""
+    from mixervib.control.iff import IFFController
+
+    car, v = load_vehicle("mixer-6x4"), 30 / 3.6
+    t = time_grid(1.2, 1e-3)
+    seat = {i: simulate_nonlinear(car, t, {"road": signals.bump(0.16, 0.5, v)}, ["seat_acc"],
+                                  speed_m_s=v, controller=IFFController(100.0, leak_rad_s=2),
+                                  elements=ELEMENTS, integrator=i).y[0] for i in INTEGRATORS}
+    peak = float(np.abs(seat["exact"]).max())
+    return Check("hermite nonlinear integrator, every element (a 16 cm bump): the seat",
+                 "the exact integrator (each regime's own solution), of the peak",
+                 float(np.abs(seat["hermite"] - seat["exact"]).max() / peak), 1e-6, peak)
 
 
 def nonlinear_checks() -> list[Check]:

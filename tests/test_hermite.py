@@ -170,21 +170,34 @@ def test_slipping_sliders_and_a_clamp_hold_their_forces_exactly():
     assert np.allclose(np.abs(res.forces[clamp][held]), 400.0, rtol=1e-12, atol=0)
 
 
-def test_where_it_does_not_apply_the_exact_one_runs():
-    """A pure IFF integrator (leak 0) beside a leaf's stuck sliders has no modal form (a
-    Jordan block in the first regime's model): the exact integrator runs, and the result
-    says so."""
+def test_a_pure_integrator_beside_the_sliders():
+    """A pure IFF integrator (leak 0) has a line of equilibria (a zero eigenvalue) beside
+    the stuck sliders' conserved positions; their offsets move the equilibrium without
+    driving the integrator, so the first regime keeps a modal form and the hermite
+    integrator runs: within 1e-6 of the exact one over a 16 cm bump (measured 5.9e-8 on
+    the seat, 5.9e-7 on the actuator's force)."""
     car = load_vehicle("mixer-6x4")
-    t = time_grid(0.3, 1e-3)
-    r = simulate_nonlinear(car, t, {"road": signals.bump(0.05, 0.5, 30 / 3.6)}, ["seat_disp"],
-                           speed_m_s=30 / 3.6, controller=IFFController(100.0, leak_rad_s=0.0),
-                           elements=("friction", "saturation"))
+    t = time_grid(2.0, 1e-3)
+    runs = {i: simulate_nonlinear(car, t, {"road": signals.bump(0.16, 0.5, 30 / 3.6)},
+                                  ["seat_disp", "actuator_force"], speed_m_s=30 / 3.6,
+                                  controller=IFFController(100.0, leak_rad_s=0.0),
+                                  elements=EVERY, integrator=i) for i in INTEGRATORS}
+    assert runs["hermite"].integrator == "hermite"
+    assert runs["hermite"].saturation["seat.actuator"]["count"] >= 1
+    a, b = runs["hermite"].y, runs["exact"].y
+    assert np.all(np.abs(a - b).max(axis=1) < 1e-6 * np.abs(b).max(axis=1))
+
+
+def test_where_it_does_not_apply_the_exact_one_runs(monkeypatch):
+    """A conserved state that drives a zero mode (a Jordan block: here a slider's offset
+    integrated) has no modal form; where the first regime has none the exact integrator
+    runs, and the result says so."""
+    A0 = np.array([[0.0, 1.0], [0.0, 0.0]])  # x0' = s, s' = 0
+    assert corrected._base_form(A0, np.zeros((2, 1))) is None
+    monkeypatch.setattr(corrected, "_base_form", lambda A0, B0: None)
+    r = _bump_run()
     assert r.integrator == "exact" and r.to_dict()["integrator"] == "exact"
-    leaky = simulate_nonlinear(car, t, {"road": signals.bump(0.05, 0.5, 30 / 3.6)},
-                               ["seat_disp"], speed_m_s=30 / 3.6,
-                               controller=IFFController(100.0, leak_rad_s=2.0),
-                               elements=("friction", "saturation"))
-    assert leaky.integrator == "hermite"
+    assert len(r.events) > 50
 
 
 def test_a_step_with_too_many_changes_is_refused_in_one_line(monkeypatch):

@@ -174,11 +174,12 @@ def _elements(elements, n_x, nz):
 
 def _base_form(A0, B0):
     """(ev, V, Vinv) of A0 with its conserved states (rows of [A0 | B0] that are zero:
-    stuck sliders' positions) apart: their eigenvectors are written out,
-    [-A_rr^-1 A_rc e_j; e_j] for eigenvalue 0, and the rest's from eig; None where the
-    rest is singular while there are conserved states (a pure IFF integrator beside a
-    leaf's sliders: a Jordan block), or the eigenvectors are conditioned worse than
-    COND_LIMIT."""
+    stuck sliders' positions) apart: their eigenvectors are written out, [y_j; e_j] with
+    A_rr y_j = -A_rc e_j for eigenvalue 0, and the rest's from eig. A singular rest (a
+    pure IFF integrator's line of equilibria) has such y_j where A_rc is in its range (a
+    constant slider offset moves the equilibrium, it does not drive the integrator: so on
+    the shipped vehicles, residual 4e-15); None where it is not (a Jordan block) or the
+    eigenvectors are conditioned worse than COND_LIMIT."""
     n = A0.shape[0]
     still = np.flatnonzero(~np.any(np.hstack([A0, B0]) != 0.0, axis=1))
     rest = np.setdiff1d(np.arange(n), still)
@@ -186,12 +187,15 @@ def _base_form(A0, B0):
     ev, Vr = np.linalg.eig(Arr)
     if not np.all(np.isfinite(ev)) or np.linalg.cond(Vr) > COND_LIMIT:
         return None
+    Arc = A0[np.ix_(rest, still)]
     try:
-        Y = -np.linalg.solve(Arr, A0[np.ix_(rest, still)]) if still.size else \
+        Y = -np.linalg.lstsq(Arr, Arc, rcond=None)[0] if still.size else \
             np.zeros((rest.size, 0))
         Vr_inv = np.linalg.inv(Vr)
-    except np.linalg.LinAlgError:  # conserved states and a singular rest: no modal form
+    except np.linalg.LinAlgError:
         return None
+    if still.size and np.abs(Arr @ Y + Arc).max() > 1e-9 * np.abs(Arc).max():
+        return None  # the conserved states drive the rest's zero mode: a Jordan block
     nr = rest.size
     V = np.zeros((n, n), complex)
     Vinv = np.zeros((n, n), complex)

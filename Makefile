@@ -31,12 +31,16 @@ cc:
 	    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq gcc libc6-dev) \
 	    >/dev/null 2>&1; } || echo "no C compiler could be installed: mixervib fmu will refuse"
 
+# `mixervib warm` compiles the nonlinear integrators' kernels into numba's cache once, so
+# that no test (nor a first run) waits half a minute for them.
 $(VENV)/.installed-test: pyproject.toml | $(VENV)/bin/python fem-libs cc
 	$(PY) -m pip install --quiet -e ".[test]"
+	$(VENV)/bin/mixervib warm
 	touch $@
 
 $(VENV)/.installed: pyproject.toml | $(VENV)/bin/python fem-libs cc
 	$(PY) -m pip install --quiet -e ".[all]"
+	$(VENV)/bin/mixervib warm
 	touch $@
 
 demo: $(VENV)/.installed

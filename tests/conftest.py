@@ -45,3 +45,18 @@ def quiet(fn, *args, **kwargs):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ImplausibleParameterWarning)
         return fn(*args, **kwargs)
+
+
+@pytest.fixture(scope="session")
+def reference():
+    """``reference(key, make)``: a reference solution made once per key in a process (a
+    slow Radau one that both nonlinear integrators are checked against; ``--dist loadfile``
+    keeps a file's tests in one process)."""
+    made = {}
+
+    def get(key, make):
+        if key not in made:
+            made[key] = make()
+        return made[key]
+
+    return get

@@ -73,23 +73,33 @@ def test_fourth_order_in_the_step(elements):
 @pytest.mark.parametrize("z", [0.0, 1e-9, 0.3 + 0.2j, -0.9, 1.5j, -40 + 30j, 2.5])
 def test_phi_functions_against_quadrature(z):
     """psi_k = int_0^tau e^(lambda (tau - s)) (s / tau)^k ds, k = 0..3, on both sides of
-    the series' radius (|lambda tau| = 1), to 1e-12 of quad's; the compiled gains equal
-    the numpy twin's."""
+    the series' radius (|lambda tau| = 1), to 1e-12 of quad's; the hold shapes (sums of
+    the psi_k with coefficients up to 3, cancelling where lambda tau is large) from the
+    twin and the compiled gains to 1e-12 of the largest psi_k, against the same sums of
+    quad's psi_k."""
     tau = 1e-3
     lam = np.array([z / tau])
     e, *psi = twin.phis(lam, tau)
     assert e[0] == pytest.approx(np.exp(z), rel=1e-15)
+    ref = []
     for k, p in enumerate(psi):
         def part(s, f, k=k):
             return f(np.exp(lam[0] * (tau - s)) * (s / tau) ** k)
 
-        ref = quad(part, 0, tau, args=(np.real,), epsabs=0, epsrel=1e-13)[0] + 1j * quad(
-            part, 0, tau, args=(np.imag,), epsabs=0, epsrel=1e-13)[0]
-        assert abs(p[0] - ref) < 1e-12 * abs(ref), (k, p[0], ref)
+        ref.append(quad(part, 0, tau, args=(np.real,), epsabs=0, epsrel=1e-13)[0] + 1j * quad(
+            part, 0, tau, args=(np.imag,), epsabs=0, epsrel=1e-13)[0])
+        assert abs(p[0] - ref[k]) < 1e-12 * abs(ref[k]), (k, p[0], ref[k])
+    q0, q1, q2, q3 = ref
+    shapes = [q0 - 3 * q2 + 2 * q3, tau * (q1 - 2 * q2 + q3), 3 * q2 - 2 * q3, tau * (q3 - q2)]
+    floor = 1e-12 * max(abs(q) for q in ref)
     gains = np.zeros((9, 1), complex)
     hermite_steps.phi_gains(lam[0], tau, gains, 0)
-    _, q0, q1, H = twin.hermite_shapes(lam, tau)
-    for got, want in zip(gains[:7, 0], [e[0], q0[0], q1[0], *[h[0] for h in H]], strict=True):
+    _, t0, t1, H = twin.hermite_shapes(lam, tau)
+    for k, want in enumerate(shapes):
+        scale = floor * (tau if k in (1, 3) else 1.0)
+        assert abs(H[k][0] - want) < scale, (k, H[k][0], want)
+        assert abs(gains[3 + k, 0] - want) < scale, (k, gains[3 + k, 0], want)
+    for got, want in zip(gains[:3, 0], [e[0], t0[0], t1[0]], strict=True):
         assert got == pytest.approx(want, rel=1e-13, abs=1e-30)
 
 

@@ -58,7 +58,7 @@ def test_loop_area_is_the_energy_the_sliders_dissipate():
 @pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("elements", [("lift-off", "friction"),
                                       ("lift-off", "stops", "dampers", "friction")])
-def test_friction_against_hybrid_radau(elements, integrator):
+def test_friction_against_hybrid_radau(elements, integrator, reference):
     """mixer-6x4 over a bump at 30 km/h: the drive packs lock and slide (and the drive tyres
     leave the ground: the reference always lets them); the seat, the leaves' peak forces
     and their sliders' work against Radau with the stick and slip located by solve_ivp."""
@@ -77,7 +77,8 @@ def test_friction_against_hybrid_radau(elements, integrator):
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
     nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6, elements=elements,
                             integrator=integrator)
-    y = hybrid_solution(car, t, u, stops=stops, dampers=dampers, leaves=leaves)
+    y = reference(elements, lambda: hybrid_solution(car, t, u, stops=stops, dampers=dampers,
+                                                    leaves=leaves))
     n = car.model.M.shape[0]
     seat = y[car.model.dofs.index("seat")]
     assert np.max(np.abs(nl.y[0] - seat)) < 1e-6 * np.abs(seat).max()
@@ -94,7 +95,7 @@ def test_friction_against_hybrid_radau(elements, integrator):
 
 
 @pytest.mark.parametrize("integrator", INTEGRATORS)
-def test_every_element_against_the_hybrid_solution(integrator):
+def test_every_element_against_the_hybrid_solution(integrator, reference):
     """mixer-6x4 over a 16 cm bump at 30 km/h with every element: tyres that leave the
     ground, stops (the seat onto its end stops and the actuator onto its stroke's ends),
     asymmetric dampers, both drive packs sliding and the seat's IFF loop (g = 100, leak
@@ -117,8 +118,9 @@ def test_every_element_against_the_hybrid_solution(integrator):
     assert nl.saturation["seat.actuator"]["count"] >= 1
     assert sum(v["count"] for k, v in nl.stop_impacts.items() if "actuator" in k) >= 1
     assert all(0 < f["locked_s"] < t[-1] for f in nl.leaf_friction.values())
-    y = hybrid_solution(car, t, u, stops=reference_model(text, "full", stops=True),
-                        dampers=dampers, leaves=leaves_of(text), iff=iff)
+    y = reference("every element", lambda: hybrid_solution(
+        car, t, u, stops=reference_model(text, "full", stops=True), dampers=dampers,
+        leaves=leaves_of(text), iff=iff))
     seat = y[car.model.dofs.index("seat")]
     force = -iff.gain * y[-1]
     assert np.max(np.abs(nl.y[0] - seat)) < 1e-6 * np.abs(seat).max()

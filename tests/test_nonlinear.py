@@ -69,7 +69,7 @@ def _radau(car, t, u, stops=(), dampers=()):
 
 @pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("name, height", [("typical-halfcar", 0.15), ("mixer-6x4", 0.2)])
-def test_lift_off_against_radau(name, height, integrator):
+def test_lift_off_against_radau(name, height, integrator, reference):
     """A bump that throws the tyres off the ground: the seat and every tyre's load against
     Radau at rtol 1e-10, to :data:`TOL` of their peaks (measured 1e-9 to 2e-9 exact)."""
     car = load_vehicle(name)
@@ -77,7 +77,7 @@ def test_lift_off_against_radau(name, height, integrator):
     u = assemble_inputs(car.state_space(), t, _bump(height), 10.0)
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
     nl = simulate_nonlinear(car, t, _bump(height), outs, speed_m_s=10.0, integrator=integrator)
-    seat, loads, _ = _radau(car, t, u)
+    seat, loads, _ = reference(("lift-off", name, height), lambda: _radau(car, t, u))
     assert np.max(np.abs(nl.y[0] - seat)) < TOL[integrator] * np.abs(seat).max()
     err = np.max(np.abs(nl.y[1:] - loads), axis=1) / np.abs(loads).max(axis=1)
     assert np.all(err < TOL[integrator]), err
@@ -118,7 +118,7 @@ def test_simulate_command_with_lift_off(capsys):
 
 
 @pytest.mark.parametrize("integrator", INTEGRATORS)
-def test_stops_and_lift_off_against_radau(integrator):
+def test_stops_and_lift_off_against_radau(integrator, reference):
     """mixer-6x4 over a 16 cm bump at 30 km/h: the steer axle's progressive bump stop, the
     cab's and the seat's end stops close, the tyres leave the ground. Against Radau with
     the stops' deflections from the independent assembly (mixervib.vehicles.reference), to
@@ -134,7 +134,7 @@ def test_stops_and_lift_off_against_radau(integrator):
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
     nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6,
                             elements=("lift-off", "stops"), integrator=integrator)
-    seat, loads, q = _radau(car, t, u, stops)
+    seat, loads, q = reference("stops", lambda: _radau(car, t, u, stops))
     assert np.max(np.abs(nl.y[0] - seat)) < TOL[integrator] * np.abs(seat).max()
     err = np.max(np.abs(nl.y[1:] - loads), axis=1) / np.abs(loads).max(axis=1)
     assert np.all(err < TOL[integrator]), err
@@ -150,7 +150,7 @@ def test_stops_and_lift_off_against_radau(integrator):
 
 
 @pytest.mark.parametrize("integrator", INTEGRATORS)
-def test_asymmetric_dampers_with_stops_and_lift_off_against_radau(integrator):
+def test_asymmetric_dampers_with_stops_and_lift_off_against_radau(integrator, reference):
     """Every element at once on mixer-6x4 (a 16 cm bump at 30 km/h): dampers three times
     harder in rebound with a blow-off, the stops, lift-off; against Radau with the dampers'
     law written out from the file's tables, to :data:`TOL`."""
@@ -168,7 +168,7 @@ def test_asymmetric_dampers_with_stops_and_lift_off_against_radau(integrator):
     outs = ["seat_disp"] + [tyre_load_name(ty.input) for ty in car.tyres()]
     nl = simulate_nonlinear(car, t, road, outs, speed_m_s=30 / 3.6,
                             elements=("lift-off", "stops", "dampers"), integrator=integrator)
-    seat, loads, _ = _radau(car, t, u, stops, dampers)
+    seat, loads, _ = reference("dampers", lambda: _radau(car, t, u, stops, dampers))
     assert np.max(np.abs(nl.y[0] - seat)) < TOL[integrator] * np.abs(seat).max()
     err = np.max(np.abs(nl.y[1:] - loads), axis=1) / np.abs(loads).max(axis=1)
     assert np.all(err < TOL[integrator]), err

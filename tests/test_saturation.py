@@ -103,7 +103,7 @@ def _clamped_radau(car, t, u, g, leak, limit):
 
 @pytest.mark.parametrize("integrator", INTEGRATORS)
 @pytest.mark.parametrize("leak, height", [(0.0, 0.12), (2.0, 0.16)])
-def test_saturated_loop_against_radau(leak, height, integrator):
+def test_saturated_loop_against_radau(leak, height, integrator, reference):
     """Bumps that drive the seat actuator (g = 100 rad/s) into its 400 N limit (the 16 cm
     one also onto its stroke's ends): the seat and the actuator force against the clamped
     loop integrated by Radau, to 1e-6 of their peaks (measured 3e-10 to 3e-8); the force
@@ -119,7 +119,7 @@ def test_saturated_loop_against_radau(leak, height, integrator):
     assert sat["count"] >= 1 and sat["limit_n"] == 400.0
     ends = sum(v["count"] for k, v in nl.stop_impacts.items() if "actuator" in k)
     assert (ends > 0) == (height > 0.15)
-    seat, force = _clamped_radau(car, t, u, 100.0, leak, 400.0)
+    seat, force = reference((leak, height), lambda: _clamped_radau(car, t, u, 100.0, leak, 400.0))
     assert np.max(np.abs(nl.y[0] - seat)) < 1e-6 * np.abs(seat).max()
     assert np.max(np.abs(nl.y[1] - force)) < 1e-6 * 400.0
     assert np.abs(nl.y[1]).max() <= 400.0 * (1 + 1e-12)

@@ -164,6 +164,7 @@ def integrator_option(p):
     choice(p, "--integrator", choices=INTEGRATOR_CHOICES, default="hermite",
            help="with nonlinear elements: hermite (the linear part exact, the elements' "
                 "forces as inputs held by cubic Hermite polynomials within the step; fourth "
-                "order in --dt, within 1e-7 of the exact one at 1 kHz on a class D record), "
-                "or exact (each combination of the elements' regimes solved exactly, one "
-                "eigen-decomposition per combination met: 5 to 10 times slower)")
+                "order in --dt: 1e-8 to 1e-6 of the peaks from the exact one at 1 kHz on "
+                "class D), or exact (each combination of the elements' regimes solved "
+                "exactly, one eigen-decomposition per combination met: 2 to 10 times "
+                "slower)")

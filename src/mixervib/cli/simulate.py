@@ -117,8 +117,21 @@ def _run_simulation(car, t, inputs, output, ex, elements, loads, controller=None
     return tr.select([output])
 
 
+def cmd_warm(args):
+    from mixervib.vehicles.nonlinear import warm_up
+
+    took = warm_up()
+    emit(args, {"compiled": list(took), "seconds": took},
+         "nonlinear integrators ready (compiled, or loaded from numba's cache): " + ", ".join(
+             f"{name} {s:.1f} s" for name, s in took.items()))
+
+
 def register(add):
     from mixervib.excitation.events import DEFAULT_SPEED_KMH, SIGNALS
+
+    add("warm", cmd_warm, "compile the nonlinear integrators' kernels now (once on this "
+        "machine, about half a minute; the first --nonlinear run waits for it otherwise)",
+        model=False)
 
     p = add("simulate", cmd_simulate, "time response to a step, bump, sine or road event",
             lazy_epilog=_signals_epilog)

@@ -297,8 +297,9 @@ def simulate_corrected(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
     arrays, u_used = m.arrays(used), np.ascontiguousarray(u[used])
     events, grazings, k = [], [], 1
     while True:  # resumed where the event buffers filled
-        k, status, n_ev, n_gz = kernels.corrected_run(arrays, u_used, dt, k, x, reg, X, R,
-                                                      *buffers, MAX_EVENTS_PER_STEP)
+        with kernels.first_compile_notice("corrected_run", "the hermite integrator"):
+            k, status, n_ev, n_gz = kernels.corrected_run(arrays, u_used, dt, k, x, reg, X,
+                                                          R, *buffers, MAX_EVENTS_PER_STEP)
         events += [(t, int(j), int(r)) for t, j, r in buffers[0][:n_ev].tolist()]
         grazings += [(t, int(j)) for t, j in buffers[1][:n_gz].tolist()]
         if status != 1:

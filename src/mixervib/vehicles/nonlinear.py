@@ -10,6 +10,7 @@ is the exact limit: with no element acting the response is the linear engine's.
 
 from __future__ import annotations
 
+import time
 from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -18,6 +19,7 @@ import numpy as np
 
 from mixervib.checks import one_of
 from mixervib.errors import AnalysisInputError, suggest
+from mixervib.linear import signals
 from mixervib.linear.corrected import corrected_model, simulate_corrected
 from mixervib.linear.switched import Clamp, Slider, simulate_switched
 from mixervib.linear.time import (
@@ -26,7 +28,9 @@ from mixervib.linear.time import (
     _initial_state,
     _names,
     assemble_inputs,
+    time_grid,
 )
+from mixervib.vehicles.catalogue import load_vehicle
 from mixervib.vehicles.elements import ACTUATOR_OUTPUT, contacts_of
 
 NONLINEAR_MAX_STEPS = 1_000_000
@@ -253,3 +257,20 @@ def _leaf_summary(contacts, res, dt) -> dict:
                      "peak_force_n": float(np.abs(force).max()),
                      "locked_s": float(np.count_nonzero(stuck) * dt)}
     return out
+
+
+
+def warm_up() -> dict:
+    """Compile (or load from numba's cache) the kernels of both integrators on a short
+    record of ``mixer-6x4`` with lift-off, stops, dampers and friction (the actuator's
+    limits change no kernel's types), so that the first real run does not wait for them:
+    {integrator: seconds}."""
+    car, v = load_vehicle("mixer-6x4"), 30 / 3.6
+    t = time_grid(0.05, 1e-3)
+    took = {}
+    for integrator in INTEGRATORS:
+        t0 = time.perf_counter()
+        simulate_nonlinear(car, t, {"road": signals.bump(0.16, 0.05, v)}, ["seat_acc"],
+                           speed_m_s=v, elements=ELEMENTS[:4], integrator=integrator)
+        took[integrator] = time.perf_counter() - t0
+    return took

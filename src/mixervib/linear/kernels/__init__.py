@@ -25,6 +25,10 @@ response's recursion with every modal state a scalar, returned by
 
 from __future__ import annotations
 
+import contextlib
+import sys
+import threading
+
 from mixervib.linear.kernels import (
     corrected,
     events,
@@ -79,12 +83,33 @@ scaled_copy = chosen("scaled_copy")
 corrected_run = chosen("corrected_run")
 
 
+@contextlib.contextmanager
+def first_compile_notice(name: str, what: str, seconds: float = 3.0):
+    """While kernel ``name`` runs for the first time in this process (numba compiles it,
+    or loads it from its cache): a line on stderr if that takes longer than ``seconds``,
+    so that a first run that compiles is not a silent wait (``mixervib warm`` compiles the
+    kernels ahead)."""
+    compiled = TWINS[name][0]
+    if compiled is None or compiled.signatures:
+        yield
+        return
+    timer = threading.Timer(seconds, lambda: print(
+        f"mixervib: compiling {what} (once on this machine: about half a minute; "
+        "`mixervib warm` does it ahead) ...", file=sys.stderr, flush=True))
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
+
+
 def available() -> bool:
     """True when the compiled loops can be used."""
     return COMPILED
 
 
 __all__ = ["COMPILED", "FRF_LANES", "SPECTRA_BLOCK", "TWINS", "available", "chosen",
-           "corrected_run", "generated_recursion", "givens_pattern", "grid_steps", "locate",
-           "modal_recursion", "quiet_steps", "residue_spectra", "residue_sums", "scaled_copy",
-           "second_order_frf", "symmetric_eigvals", "window_peak"]
+           "corrected_run", "first_compile_notice", "generated_recursion", "givens_pattern",
+           "grid_steps", "locate", "modal_recursion", "quiet_steps", "residue_spectra",
+           "residue_sums", "scaled_copy", "second_order_frf", "symmetric_eigvals", "window_peak"]

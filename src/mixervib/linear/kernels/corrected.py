@@ -174,9 +174,9 @@ def advance_numpy(m, reg, x, wa, wb, wd, t0, events, grazings, max_events):
     place, the events and grazings appended as (time, element, regime). Returns x(h), or
     None after ``max_events`` changes in the step (chattering)."""
     h = m.h
-    done = 0.0
+    done, changes = 0.0, 0
     flags = np.zeros(reg.size, dtype=np.int8)  # 1 just changed, 2 held to the step's end
-    for _ in range(max_events):
+    for _ in range(4 * max_events + 4):  # each pass ends the step, or changes, or holds
         tau = h - done
         w0 = wa + (wb - wa) * (done / h)
         S = _active(m, reg)
@@ -211,6 +211,9 @@ def advance_numpy(m, reg, x, wa, wb, wd, t0, events, grazings, max_events):
             x, _ = step_numpy(m, S, x, w0, w_ev, wd, first, False)
         done += first
         z = np.concatenate((x, wa + (wb - wa) * (done / h)))
+        changes += len(changed)
+        if changes > max_events:
+            return None
         for j in changed:
             r = reg[j]
             reg[j] = after(m.kind[j], r, m.init[j], m.g0[j, r] @ z, m.glo[j, r], m.ghi[j, r])

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mixervib.linear.kernels._numba import helpers, inlined, njit
+from mixervib.linear.kernels._numba import helpers, njit
 from mixervib.linear.kernels.corrected import ROOT_TOL, SAME_INSTANT, after, guard_of
 from mixervib.linear.kernels.hermite_steps import active, part, rate, term_ends, whole
 
@@ -66,7 +66,7 @@ def _zero(kind, a0, ad0, a1, ad1, b0, bd0, b1, bd1, lo, hi, tau, just):
     return hi_s
 
 
-_row, _cubic, _guard_of, _after, _project = inlined(_row, _cubic, guard_of, after, _project)
+_row, _cubic, _guard_of, _after, _project = helpers(_row, _cubic, guard_of, after, _project)
 _zero = helpers(_zero)[0]
 
 
@@ -99,9 +99,9 @@ def _crossed(gtype, gi, gv, gn, glo, ghi, reg, flags, x1, wb, z1, taus, h):
 
 
 def _first(gtype, g0, g1, glo, ghi, reg, flags, x, w0, xd0, x1, wb, xd1, wd, tau, taus, t,
-           graz, n_gz, h):
-    """(the earliest zero in (0, tau] of the crossed elements' guards, grazings): each
-    one's zero into taus (2h for one that grazes: held, listed at t)."""
+           graz, counts, h):
+    """The earliest zero in (0, tau] of the crossed elements' guards: each one's zero into
+    taus (2h for one that grazes: held, listed at t, counts[1] the grazings so far)."""
     first = 2.0 * h
     for j in range(reg.shape[0]):
         if taus[j] != -1.0:
@@ -114,78 +114,97 @@ def _first(gtype, g0, g1, glo, ghi, reg, flags, x, w0, xd0, x1, wb, xd1, wd, tau
                   glo[j, rj], ghi[j, rj], tau, flags[j] == 1)
         if s < 0.0:
             flags[j] = 2
-            graz[n_gz, 0], graz[n_gz, 1] = t, j
-            n_gz += 1
+            g = counts[1]
+            graz[g, 0], graz[g, 1] = t, j
+            counts[1] += 1
             taus[j] = 2.0 * h
         else:
             taus[j] = s
             first = min(first, s)
-    return first, n_gz
+    return first
 
 
 _crossed, _first = helpers(_crossed, _first)
 
 
-def _advance(m, reg, flags, x, wa, wb, wd, t0, ws, events, n_ev, graz, n_gz, max_events):
-    """One sample step from x (in place), cut at every event: the numbers of events and
-    grazings after it, or -1 events (chattering)."""
+def _change(kind, init, g0, glo, ghi, reg, flags, taus, cut, x, w, events, counts, t,
+            version, h):
+    """Every element whose zero is within SAME_INSTANT of ``cut`` enters its next regime
+    (read on its threshold at x, w), listed as an event at t (counts[0] the events so
+    far): how many changed."""
+    for j in range(reg.shape[0]):
+        if flags[j] == 1:
+            flags[j] = 0
+    count = 0
+    for j in range(reg.shape[0]):
+        if taus[j] <= cut + SAME_INSTANT * h:
+            rj = reg[j]
+            reg[j] = _after(kind[j], rj, init[j], _row(g0[j, rj], x, w), glo[j, rj], ghi[j, rj])
+            e = counts[0]
+            events[e, 0], events[e, 1], events[e, 2] = t, j, reg[j]
+            counts[0] += 1
+            count += 1
+            flags[j] = 1
+            version[1] += 1
+    return count
+
+
+_change = helpers(_change)[0]
+
+
+def _advance(m, reg, flags, x, wa, wb, wd, t0, ws, events, graz, counts, max_events):
+    """One sample step from x (in place), cut at every event (listed, counts updated):
+    False where it chattered (more than ``max_events`` changes). Each pass steps from
+    ``done`` to ``target``: the step's end, or the first change found on the way (then
+    made)."""
     (A0, B0, Ut, Rx, Rw, RxA, RxB, RxU, phi, ga, gb, Mt, K, ev, V, Vinv, Bq, Uqt, Rq, RU,
      kind, init, term, gtype, g0, g1, glo, ghi, gi, gv, gn, held, h) = m
     S, c, cd, a, G, b, gains, aq, x1, xd0, xd1, w0, wev, taus, piv, Gw, pw, version, z1 = ws
-    n_el = reg.shape[0]
-    for j in range(n_el):
+    for j in range(reg.shape[0]):
         flags[j] = 0
-    done = 0.0
-    for _ in range(max_events):
-        tau = h - done
+    done, target, cut, changes = 0.0, h, 0.0, 0
+    for _ in range(4 * max_events + 4):  # each pass ends the step, cuts it or changes
         for i in range(w0.shape[0]):
             w0[i] = wa[i] + (wb[i] - wa[i]) * (done / h)
+            wev[i] = wa[i] + (wb[i] - wa[i]) * (target / h)
         r = active(reg, init, term, S)
-        if done == 0.0:
+        if done == 0.0 and target == h:
             whole(phi, ga, gb, Mt, K, Rx, Rw, RxA, RxB, RxU, S, r, x, w0, wb, wd, c, cd, a,
-                   G, b, x1, Gw, pw, version[0] != version[1])
+                  G, b, x1, Gw, pw, version[0] != version[1])
             version[0] = version[1]
         else:
-            part(ev, V, Vinv, Bq, Uqt, Rq, RU, Rx, Rw, RxA, RxB, RxU, S, r, x, w0, wb, wd, tau,
-                  c, cd, G, b, gains, aq, x1, piv)
-        _project(held, g0, glo, reg, x1, wb)
-        crossed = _crossed(gtype, gi, gv, gn, glo, ghi, reg, flags, x1, wb, z1, taus, h)
-        if not crossed:
+            part(ev, V, Vinv, Bq, Uqt, Rq, RU, Rx, Rw, RxA, RxB, RxU, S, r, x, w0, wev, wd,
+                 target - done, c, cd, G, b, gains, aq, x1, piv)
+        _project(held, g0, glo, reg, x1, wev)
+        if target < h:  # at the first change: make it, then on to the step's end
             for i in range(x.shape[0]):
                 x[i] = x1[i]
-            return n_ev, n_gz
+            done, target = target, h
+            changes += _change(kind, init, g0, glo, ghi, reg, flags, taus, cut, x, wev, events,
+                               counts, t0 + done, version, h)
+            _project(held, g0, glo, reg, x, wev)
+            if changes > max_events:
+                return False
+            continue
+        if not _crossed(gtype, gi, gv, gn, glo, ghi, reg, flags, x1, wb, z1, taus, h):
+            for i in range(x.shape[0]):
+                x[i] = x1[i]
+            return True
         c1 = b[:r].copy()
         rate(A0, B0, Ut, S, r, x1, wb, c1, xd1)
         term_ends(Rx, Rw, RxA, RxB, RxU, S, r, x, w0, wd, c, cd)
         rate(A0, B0, Ut, S, r, x, w0, c, xd0)
-        first, n_gz = _first(gtype, g0, g1, glo, ghi, reg, flags, x, w0, xd0, x1, wb, xd1, wd,
-                             tau, taus, t0 + done, graz, n_gz, h)
-        if first > h:
-            continue
-        if first > 0.0:
-            for i in range(wev.shape[0]):
-                wev[i] = wa[i] + (wb[i] - wa[i]) * ((done + first) / h)
-            part(ev, V, Vinv, Bq, Uqt, Rq, RU, Rx, Rw, RxA, RxB, RxU, S, r, x, w0, wev, wd, first,
-                  c, cd, G, b, gains, aq, x1, piv)
-            for i in range(x.shape[0]):
-                x[i] = x1[i]
-        done += first
-        for i in range(w0.shape[0]):
-            w0[i] = wa[i] + (wb[i] - wa[i]) * (done / h)
-        for j in range(n_el):
-            if flags[j] == 1:
-                flags[j] = 0
-        for j in range(n_el):
-            if taus[j] <= first + SAME_INSTANT * h:
-                rj = reg[j]
-                reg[j] = _after(kind[j], rj, init[j], _row(g0[j, rj], x, w0), glo[j, rj],
-                                ghi[j, rj])
-                events[n_ev, 0], events[n_ev, 1], events[n_ev, 2] = t0 + done, j, reg[j]
-                n_ev += 1
-                flags[j] = 1
-                version[1] += 1
-        _project(held, g0, glo, reg, x, w0)
-    return -1, n_gz
+        cut = _first(gtype, g0, g1, glo, ghi, reg, flags, x, w0, xd0, x1, wb, xd1, wd, h - done,
+                     taus, t0 + done, graz, counts, h)
+        if cut == 0.0:  # a change at once: no step to it
+            changes += _change(kind, init, g0, glo, ghi, reg, flags, taus, cut, x, w0, events,
+                               counts, t0 + done, version, h)
+            _project(held, g0, glo, reg, x, w0)
+            if changes > max_events:
+                return False
+        elif cut <= h:
+            target = done + cut
+    return False
 
 
 def _run(m, u, dt, k0, x, reg, X, R, events, graz, max_events):  # pragma: no cover
@@ -198,23 +217,22 @@ def _run(m, u, dt, k0, x, reg, X, R, events, graz, max_events):  # pragma: no co
           np.zeros(2 * T, np.int64), np.array([-1, 0], np.int64), np.zeros(n + nw))
     flags = np.zeros(n_el, np.int8)
     wa, wb, wd = np.zeros(nw), np.zeros(nw), np.zeros(nw)
-    n_ev, n_gz = 0, 0
+    counts = np.zeros(2, np.int64)  # events, grazings (an array: one compiled signature)
     for k in range(k0, N):
-        if n_ev + max_events > events.shape[0] or n_gz + max_events > graz.shape[0]:
-            return k, 1, n_ev, n_gz
+        if counts[0] + max_events > events.shape[0] or counts[1] + max_events > graz.shape[0]:
+            return k, 1, counts[0], counts[1]
         for i in range(nu):
             s = (u[i, k] - u[i, k - 1]) / dt
             wa[i], wb[i], wa[nu + i], wb[nu + i], wd[i] = u[i, k - 1], u[i, k], s, s, s
         wa[nw - 1], wb[nw - 1] = 1.0, 1.0
-        n_ev, n_gz = _advance(m, reg, flags, x, wa, wb, wd, (k - 1) * dt, ws, events, n_ev,
-                              graz, n_gz, max_events)
-        if n_ev < 0:
-            return k, 2, 0, n_gz
+        if not _advance(m, reg, flags, x, wa, wb, wd, (k - 1) * dt, ws, events, graz, counts,
+                        max_events):
+            return k, 2, 0, counts[1]
         for i in range(n):
             X[i, k] = x[i]
         for j in range(n_el):
             R[j, k] = reg[j]
-    return N, 0, n_ev, n_gz
+    return N, 0, counts[0], counts[1]
 
 
 _advance = helpers(_advance)[0]

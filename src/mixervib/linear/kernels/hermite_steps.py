@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mixervib.linear.kernels._numba import helpers, inlined
+from mixervib.linear.kernels._numba import helpers
 
 
 def _phi_gains(lam, tau, out, i):
@@ -217,7 +217,7 @@ def _rate(A0, B0, Ut, S, r, x, w, c, xd):
 
 # The products' sums reassociated (vectorised: the whole step 2x quicker), not the
 # phi-functions' differences, which cancel.
-_dot, _active = inlined(_dot, _active, reassociate=True)
+_dot, _active = helpers(_dot, _active, reassociate=True)
 _phi_gains = helpers(_phi_gains)[0]
 (_term_ends, _lu, _lu_solve, _system, _whole, _part, _rate) = helpers(
     _term_ends, _lu, _lu_solve, _system, _whole, _part, _rate, reassociate=True)

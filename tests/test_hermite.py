@@ -53,12 +53,14 @@ def _bump_run(integrator="hermite"):
 
 
 @pytest.mark.parametrize("elements", [("lift-off", "stops", "dampers"), EVERY])
-def test_fourth_order_in_the_step(elements):
+def test_fourth_order_in_the_step(elements, monkeypatch):
     """Its error against the exact integrator on 2 s of class D, over three halvings of the
     step from 2 ms to 0.25 ms, falls as the step's fourth power (measured: order 4.4 and
     3.9 on the seat, 4.3 and 3.9 on the actuator's force; single halvings 10 to 24), and is
     below 1e-6 of the peaks at 1 ms (measured 1.1e-8 to 2.4e-7): the hold's error, not the
-    events'."""
+    events'. (2 ms is beyond the hold's default limit on the 6x4, |lambda| dt = 0.75:
+    lifted here to measure the order.)"""
+    monkeypatch.setattr(corrected, "HOLD_LIMIT", 1.0)
     errors = []
     for dt in (2e-3, 1e-3, 5e-4, 2.5e-4):
         a, b = (_class_d(2.0, dt, i, elements) for i in ("hermite", "exact"))
@@ -208,6 +210,23 @@ def test_where_it_does_not_apply_the_exact_one_runs(monkeypatch):
     r = _bump_run()
     assert r.integrator == "exact" and r.to_dict()["integrator"] == "exact"
     assert len(r.events) > 50
+
+
+@pytest.mark.parametrize("dt, integrator", [(1e-3, "exact"), (1e-4, "hermite")])
+def test_a_step_too_long_for_the_hold_runs_the_exact_one(dt, integrator):
+    """paper-halfcar's fastest mode (|lambda| = 2,503 rad/s) is beyond the hold's limit at
+    1 ms (|lambda| dt = 2.5: the hold's error there 5.8e-4 of the seat's peak): the exact
+    integrator runs; at 0.1 ms (0.25) the hermite one, within 1e-6 of it (measured
+    6.9e-8)."""
+    car = load_vehicle("paper-halfcar")
+    t = time_grid(1.2, dt)
+    runs = {i: simulate_nonlinear(car, t, {"road": signals.bump(0.15, 0.5, 10.0)},
+                                  ["seat_acc"], speed_m_s=10.0, integrator=i,
+                                  elements=("lift-off", "stops", "dampers"))
+            for i in INTEGRATORS}
+    assert runs["hermite"].integrator == integrator
+    a, b = runs["hermite"].y, runs["exact"].y
+    assert np.abs(a - b).max() < 1e-6 * np.abs(b).max()
 
 
 def test_a_step_with_too_many_changes_is_refused_in_one_line(monkeypatch):

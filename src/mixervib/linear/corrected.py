@@ -24,8 +24,9 @@ and a change that reverts within one step is not seen. No mode is ever decompose
 cost of an event is two part-steps, whatever regime the elements are in.
 
 :func:`corrected_model` returns None where the first regime's model has no trustworthy
-modal form (its conserved states apart, see there) or an element's change is not one
-rank-one term; the exact integrator is then the one to use.
+modal form (its conserved states apart, see there), where the step is too long for its
+fastest mode (:data:`HOLD_LIMIT`) or an element's change is not one rank-one term; the
+exact integrator is then the one to use.
 """
 
 from __future__ import annotations
@@ -42,6 +43,12 @@ from mixervib.linear.switched import MAX_EVENTS_PER_STEP, SwitchedResult, switch
 from mixervib.linear.switched_modes import foh
 
 COND_LIMIT = 1e8  # the first regime's eigenvectors, as the linear engine's modal form
+HOLD_LIMIT = 0.4
+"""The largest |lambda| h (the first regime's fastest eigenvalue times the step) the hold
+is used at; beyond it the exact integrator runs. The hold's error grows as its fourth
+power: on the stiffest shipped model (paper-halfcar, |lambda| = 2,503 rad/s, lift-off,
+stops, dampers over a 15 cm bump) 6.9e-8 of the seat's acceleration peak at 0.25, 4.6e-7
+at 0.4, 3.4e-5 at 1.25 and 5.8e-4 at 2.5 (its 1 ms); the mixers at 1 kHz are at 0.38."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -261,7 +268,7 @@ def corrected_model(A, Bw, elements, h: float) -> CorrectedModel | None:
     if form is None:
         return None
     kept = _kept(*form)
-    if kept is None:
+    if kept is None or np.abs(form[0]).max() * h > HOLD_LIMIT:
         return None
     ev, V, Vinv = kept
     if U.shape[1] == 0:  # no element can change: one inert term keeps the shapes

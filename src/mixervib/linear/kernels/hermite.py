@@ -1,8 +1,8 @@
 """The hermite integrator's run compiled: :func:`mixervib.linear.kernels.corrected.run_numpy`
 written as loops (its steps in :mod:`~mixervib.linear.kernels.hermite_steps`), the same
-steps in the same order (tested against it). Resumable: it
-returns where it stopped, with a status (0 the record's end, 1 the event buffers full,
-2 a step with more than ``max_events`` changes), and starts again from there."""
+steps in the same order (tested against it). Resumable: it returns where it stopped, with
+a status (0 the record's end, 1 the event buffers full, 2 a step with more than
+``max_events`` changes), and starts again from there."""
 
 from __future__ import annotations
 

@@ -94,8 +94,8 @@ def first_compile_notice(name: str, what: str, seconds: float = 3.0):
         yield
         return
     timer = threading.Timer(seconds, lambda: print(
-        f"mixervib: compiling {what} (once on this machine: about half a minute; "
-        "`mixervib warm` does it ahead) ...", file=sys.stderr, flush=True))
+        f"mixervib: compiling {what} (once on this machine: about half a minute) ...",
+        file=sys.stderr, flush=True))
     timer.daemon = True
     timer.start()
     try:

@@ -229,6 +229,21 @@ def test_a_step_too_long_for_the_hold_runs_the_exact_one(dt, integrator):
     assert np.abs(a - b).max() < 1e-6 * np.abs(b).max()
 
 
+def test_a_run_that_is_not_finite_is_made_again_by_the_exact_one(monkeypatch):
+    """Should the hold's equations ever be singular (a NaN in a state), the result is not
+    returned: the exact integrator runs instead."""
+    real = kernels.corrected_run
+
+    def poisoned(arrays, u, dt, k, x, reg, X, R, *rest):
+        out = real(arrays, u, dt, k, x, reg, X, R, *rest)
+        X[0, -1] = np.nan
+        return out
+
+    monkeypatch.setattr(kernels, "corrected_run", poisoned)
+    r = _bump_run()
+    assert r.integrator == "exact" and np.all(np.isfinite(r.y))
+
+
 def test_a_step_with_too_many_changes_is_refused_in_one_line(monkeypatch):
     monkeypatch.setattr(corrected, "MAX_EVENTS_PER_STEP", 1)
     with pytest.raises(AnalysisInputError) as err:

@@ -228,9 +228,10 @@ def run_switched(car, u, dt, elements, picked, controller=None, integrator="herm
     x0 = np.concatenate([x0, np.zeros(fo.A.shape[0] - x0.size)])  # sliders, integrator
     args = (fo.A, Bw, fo.C[picked], Dw, contacts, u, dt, x0, np.gradient(u, dt, axis=1))
     model = corrected_model(fo.A, Bw, contacts, dt) if integrator == "hermite" else None
-    if model is None:
-        return contacts, simulate_switched(*args)
-    return contacts, simulate_corrected(*args, model=model)
+    res = None if model is None else simulate_corrected(*args, model=model)
+    if res is None or not np.all(np.isfinite(res.states)):  # never a NaN: the exact one
+        res = simulate_switched(*args)
+    return contacts, res
 
 
 def leaf_pack(contacts, res, name: str) -> tuple[list[int], np.ndarray, np.ndarray]:

@@ -260,7 +260,6 @@ def _leaf_summary(contacts, res, dt) -> dict:
     return out
 
 
-
 def warm_up() -> dict:
     """Compile (or load from numba's cache) the kernels of both integrators on a short
     record of ``mixer-6x4`` with lift-off, stops, dampers and friction (the actuator's

@@ -266,3 +266,26 @@ def test_the_integrator_is_named_or_refused(capsys):
     assert main(args + ["--integrator", "hermit"]) == 2
     err = capsys.readouterr().err.strip()
     assert "--integrator" in err and "hermit" in err and "\n" not in err
+
+
+def test_a_first_compile_says_so_and_warm_compiles_ahead(monkeypatch, capsys):
+    """A kernel's first run in a process that takes longer than the notice's delay prints
+    one line on stderr; a kernel already loaded prints nothing; ``mixervib warm`` runs
+    both integrators and names them."""
+    import time
+
+    class Fresh:
+        signatures: list = []
+
+    monkeypatch.setitem(kernels.TWINS, "corrected_run", (Fresh(), twin.run_numpy))
+    with kernels.first_compile_notice("corrected_run", "the kernel", seconds=0.01):
+        time.sleep(0.2)
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "compiling the kernel" in err
+    Fresh.signatures = ["loaded"]
+    with kernels.first_compile_notice("corrected_run", "the kernel", seconds=0.01):
+        time.sleep(0.2)
+    assert capsys.readouterr().err == ""
+    monkeypatch.undo()
+    assert main(["warm", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["compiled"] == list(INTEGRATORS)

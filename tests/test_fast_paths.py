@@ -96,20 +96,39 @@ def _needs_numba():
         pytest.skip("numba is not installed: the numpy paths are the only ones")
 
 
-@pytest.mark.parametrize("preset", ["paper", "typical"])
+@pytest.mark.parametrize("preset", ["paper", "typical", "mixer-8x4", "mixer-6x4-3d"])
 def test_compiled_second_order_frf_matches_the_dense_solve(preset, request):
     """Every entry within 1e-9 of its own value, or 1e-12 of its pair's peak on the grid
-    (where an entry is that far below its peak neither solve resolves it better)."""
+    (where an entry is that far below its peak neither solve resolves it better). The
+    mixers' DOFs are solved in their order of least fill-in, not their own."""
     import control
 
+    from mixervib.linear import kernels
     from mixervib.linear.frequency import frequency_response
+    from mixervib.vehicles import load_vehicle
 
     _needs_numba()
-    ss = request.getfixturevalue(preset).state_space()
+    car = (load_vehicle(preset) if preset.startswith("mixer")
+           else request.getfixturevalue(preset))
+    ss = car.state_space()
+    if preset.startswith("mixer"):
+        so = ss.mechanical_model
+        order = kernels.givens_order((so.K != 0) | (so.C != 0) | (so.M != 0),
+                                     (so.F0 != 0) | (so.F1 != 0))
+        assert sorted(order) == list(range(len(so.dofs))) and \
+            list(order) != list(range(len(so.dofs)))
+        ss = ss.select(outputs=[o for o, d in zip(ss.outputs, ss.D_dot, strict=True)
+                                if not d.any()])  # python-control has no D_dot
     w = np.concatenate([[0.0], np.geomspace(0.5, 2e4, 900)])
-    a = frequency_response(ss, list(ss.inputs), list(ss.outputs), w).H
+    fr = frequency_response(ss, list(ss.inputs), list(ss.outputs), w)
+    a = fr.H
     b = frequency_response(ss, list(ss.inputs), list(ss.outputs), w, method="dense").H
     peak = np.abs(b).max(axis=2, keepdims=True)
+    # a pair that is zero in exact arithmetic (the mixers' bogie beams do not pitch under
+    # the body's loads: they are symmetric) is rounding, of the size of the same input's
+    # responses in the same unit: 3e-14 to 7e-14 of those measured, from both solves
+    units = np.array(fr.output_units)
+    peak = np.maximum(peak, 0.1 * np.stack([peak[units == u].max(axis=0) for u in units]))
     assert np.all(np.abs(a - b) <= 1e-9 * np.abs(b) + 1e-12 * peak)
     c = control.frequency_response(ss.to_control(), w[1:]).complex
     assert np.all(np.abs(a[:, :, 1:] - c) <= 1e-9 * np.abs(c) + 1e-12 * peak)
@@ -136,14 +155,95 @@ def test_givens_kernel_on_dense_random_systems_and_its_rotation_pattern():
         w = np.sort(rng.uniform(0.1, 20.0, nw))
         H = np.empty((n, 3, nw), dtype=complex)
         bad = np.zeros(nw, dtype=np.bool_)
-        out = row = np.arange(n)  # the outputs are X itself
-        kernels.second_order_frf(K, C, M, F0, F1, kernels.givens_pattern(np.ones((n, n))),
-                                 out, row, np.zeros(n, np.int64), np.ones(n), w,
-                                 H.view(float).reshape(H.shape + (2,)), bad)
+        start, row = np.arange(n + 1), np.arange(n)  # the outputs are X itself
+        kernels.second_order_frf(K, C, M, F0, F1,
+                                 kernels.givens_plan(np.ones((n, n)), np.ones((n, 3))),
+                                 start, row, np.zeros(n, np.int64), np.ones(n), w, H, bad)
         s = 1j * w[:, None, None]
         X = np.linalg.solve(K + s * C + s ** 2 * M, F0 + s * F1)  # (nw, n, 3)
         assert not bad.any()
         np.testing.assert_allclose(H, np.moveaxis(X, 0, -1), rtol=1e-10, atol=1e-13)
+
+
+def _sparse_system(rng, n, b):
+    """A random damped mechanical system with an arrow pattern (a body coupled to every
+    DOF, the rest in a chain) and right-hand sides that each meet one or two DOFs."""
+    pattern = np.eye(n, dtype=bool)
+    pattern[-1, :] = pattern[:, -1] = True
+    for i in range(n - 2):
+        pattern[i, i + 1] = pattern[i + 1, i] = i % 3 != 2
+    def spd(scale):
+        a = np.where(pattern, rng.standard_normal((n, n)), 0.0)
+        return np.where(pattern, a + a.T, 0.0) + scale * np.eye(n) * n
+    rhs = np.zeros((n, b), dtype=bool)
+    rhs[rng.integers(0, n, b), np.arange(b)] = True
+    rhs[rng.integers(0, n, b), np.arange(b)] = True
+    F0 = np.where(rhs, rng.standard_normal((n, b)), 0.0)
+    F1 = np.where(rhs & (rng.random((n, b)) < 0.5), rng.standard_normal((n, b)), 0.0)
+    return spd(2.0), spd(0.1), spd(3.0), F0, F1, pattern, rhs
+
+
+def test_givens_plan_skips_only_zeros_and_the_outputs_take_every_power_of_s():
+    """The plan's column lists change no number: the kernel with them equals, bit for
+    bit, the kernel with the same rotations over every column. And the output table's
+    three powers of s (several nonzeros per output, an output with none, direct input
+    rows) against the same sums formed by numpy from numpy's solve, and the twin."""
+    from mixervib.linear import kernels
+    from mixervib.linear.kernels import givens
+
+    _needs_numba()
+    rng = np.random.default_rng(16)
+    n, b = 9, 4
+    K, C, M, F0, F1, pattern, rhs = _sparse_system(rng, n, b)
+    plan = kernels.givens_plan(pattern, rhs)
+    rot_c, rot_r = plan[0], plan[1]
+    assert len(plan[3]) < sum(n - 1 - c for c in rot_c) and len(plan[5]) < len(rot_c) * b
+
+    def every_column(e_c):
+        lists = [np.arange(c + 1, n) for c in e_c]
+        return givens._csr(lists)
+
+    full = (rot_c, rot_r, *every_column(rot_c), *givens._csr([np.arange(b)] * len(rot_c)),
+            *givens._csr([np.arange(c + 1, n) for c in range(n)]))
+    n_out = 6  # outputs: X[0] + 2 s X[3]; -s^2 X[5]; none; X[8]; s X[2] - X[4]; 0.5 u + s u
+    start = np.array([0, 2, 3, 3, 4, 6, 8], np.int64)
+    row = np.array([0, 3, 5, 8, 2, 4, n, n], np.int64)  # row n: the first input itself
+    order = np.array([0, 1, 2, 0, 1, 0, 0, 1], np.int64)
+    coef = np.array([1.0, 2.0, -1.0, 1.0, 1.0, -1.0, 0.5, 1.0])
+    w = np.sort(rng.uniform(0.2, 15.0, 77))  # not a multiple of the lanes
+    got = {}
+    for name, p, fn in (("plan", plan, kernels.second_order_frf),
+                        ("full", full, kernels.second_order_frf),
+                        ("twin", plan, givens.second_order_frf_numpy)):
+        H = np.empty((n_out, b, w.size), dtype=complex)
+        bad = np.zeros(w.size, dtype=np.bool_)
+        fn(K, C, M, F0, F1, p, start, row, order, coef, w, H, bad)
+        assert not bad.any()
+        got[name] = H
+    assert np.array_equal(got["plan"], got["full"])
+    s = 1j * w[:, None, None]
+    X = np.linalg.solve(K + s * C + s ** 2 * M, F0 + s * F1)  # (nw, n, b)
+    X = np.moveaxis(np.concatenate([X, np.broadcast_to(np.eye(b), (w.size, b, b))], 1), 0, -1)
+    sv = 1j * w
+    ref = np.stack([X[0] + 2 * sv * X[3], sv ** 2 * X[5] * -1, np.zeros_like(X[0]), X[8],
+                    sv * X[2] - X[4], 0.5 * X[n] + sv * X[n]])
+    peak = np.abs(ref).max(axis=2, keepdims=True)
+    for name in ("plan", "twin"):
+        assert np.all(np.abs(got[name] - ref) <= 1e-10 * np.abs(ref) + 1e-13 * peak), name
+    assert np.all(got["plan"][2] == 0.0)
+
+
+def test_givens_plan_of_the_8x4_does_the_work_its_docstring_says():
+    from mixervib.linear import kernels
+    from mixervib.vehicles import load_vehicle
+
+    so = load_vehicle("mixer-8x4").state_space().mechanical_model
+    plan = kernels.givens_plan((so.K != 0) | (so.C != 0) | (so.M != 0),
+                               (so.F0 != 0) | (so.F1 != 0))
+    n, b = so.K.shape[0], so.F0.shape[1]
+    assert (len(plan[3]), sum(n - 1 - c for c in plan[0])) == (142, 192)
+    assert (len(plan[5]), len(plan[0]) * b) == (146, 240)
+    assert (len(plan[7]), n * (n - 1) // 2) == (53, 66)
 
 
 def test_frf_outside_the_kernels_range_takes_the_numpy_path(typical, monkeypatch):

@@ -56,17 +56,17 @@ def _second_order_solve(so, inputs: list[str], outputs: list[str], w: np.ndarray
     (rad/s), outputs Yq X + s Yv X + s^2 Ya X + Y0 + s Y1 (the compiled kernel); None
     where the matrices' scale is outside the kernel's range (its squares would overflow).
     """
-    scales, matrices, pairs, (out, row, order, coef) = _plan(so, inputs, outputs)
+    scales, matrices, plan, (start, row, order, coef) = _plan(so, inputs, outputs)
     w_max = float(np.max(w)) if w.size else 0.0
     if not max(scales[0], scales[1] * w_max, scales[2] * w_max ** 2) < KERNEL_RANGE:
         return None
     H = np.empty((len(outputs), len(inputs), w.size), dtype=complex)  # every entry written
     bad = np.zeros(w.size, dtype=np.bool_)
-    w, Hv = np.ascontiguousarray(w, dtype=float), H.view(float).reshape(H.shape + (2,))
+    w = np.ascontiguousarray(w, dtype=float)
 
     def span(a, b):  # each thread its own frequencies and its own slice of H
-        kernels.second_order_frf(*matrices, pairs, out, row, order, coef, w[a:b],
-                                 Hv[:, :, a:b], bad[a:b])
+        kernels.second_order_frf(*matrices, plan, start, row, order, coef, w[a:b],
+                                 H[:, :, a:b], bad[a:b])
 
     threads.run(span, threads.spans(w.size, kernels.FRF_LANES, FRF_BLOCKS_PER_THREAD))
     if bad.any():
@@ -82,7 +82,7 @@ PLANS_PER_MODEL = 16  # selections kept per model (a sweep of single pairs, say)
 
 def _plan(so, inputs, outputs):
     """The kernel's arguments for these inputs and outputs of ``so``: the matrices' largest
-    |K|, |C|, |M|, the matrices, the Givens pattern and the output table. Made once per
+    |K|, |C|, |M|, the matrices, the Givens plan and the output table. Made once per
     model and selection (170-200 us, an eighth of the half-car's 2,000-frequency FRF) and
     kept while the model lives; a model's matrices are not changed in place (its state
     space caches its own derived data likewise)."""
@@ -95,19 +95,32 @@ def _plan(so, inputs, outputs):
     if key not in per:
         if len(per) >= PLANS_PER_MODEL:
             per.clear()
-        ii = [so.inputs.index(i) for i in inputs]
-        oo = [so.outputs.index(o) for o in outputs]
-        scales = tuple(float(np.abs(a).max()) if a.size else 0.0 for a in (so.K, so.C, so.M))
-        matrices = tuple(np.ascontiguousarray(a, dtype=float)
-                         for a in (so.K, so.C, so.M, so.F0[:, ii], so.F1[:, ii]))
-        pairs = kernels.givens_pattern((so.K != 0) | (so.C != 0) | (so.M != 0))
-        per[key] = (scales, matrices, pairs, _output_table(so, ii, oo))
+        per[key] = _make_plan(so, [so.inputs.index(i) for i in inputs],
+                              [so.outputs.index(o) for o in outputs])
     return per[key]
 
 
+def _make_plan(so, ii, oo):
+    """The DOFs in the order of least fill-in (:func:`kernels.givens_order`): the
+    matrices' rows and columns and the right-hand sides' rows permuted, the output table
+    reading each DOF's new row."""
+    scales = tuple(float(np.abs(a).max()) if a.size else 0.0 for a in (so.K, so.C, so.M))
+    F0, F1 = so.F0[:, ii], so.F1[:, ii]
+    pattern, rhs = (so.K != 0) | (so.C != 0) | (so.M != 0), (F0 != 0) | (F1 != 0)
+    p = kernels.givens_order(pattern, rhs)
+    matrices = tuple(np.ascontiguousarray(a, dtype=float) for a in (
+        so.K[np.ix_(p, p)], so.C[np.ix_(p, p)], so.M[np.ix_(p, p)], F0[p], F1[p]))
+    plan = kernels.givens_plan(pattern[np.ix_(p, p)], rhs[p])
+    start, row, order, coef = _output_table(so, ii, oo)
+    n = len(so.dofs)
+    new_row = np.concatenate([np.argsort(p), np.arange(n, n + len(ii))])  # DOF d -> row
+    return scales, matrices, plan, (start, new_row[row], order, coef)
+
+
 def _output_table(so, ii, oo):
-    """The selected output maps' nonzeros as the kernel reads them: output, row of
-    [X; I] (the DOFs, then the inputs' identity), power of s, coefficient."""
+    """The selected output maps' nonzeros as the kernel reads them, grouped by output
+    (output o's are ``start[o]`` to ``start[o + 1]``): start, row of [X; I] (the DOFs,
+    then the inputs' identity), power of s, coefficient."""
     n = len(so.dofs)
     parts = [(Y[oo], 0, order) for order, Y in enumerate((so.Yq, so.Yv, so.Ya))]
     parts += [(Y[np.ix_(oo, ii)], n, order) for order, Y in enumerate((so.Y0, so.Y1))]
@@ -117,8 +130,11 @@ def _output_table(so, ii, oo):
         for c, v in zip(cols, (o, d + shift, np.full(o.size, order), Ysel[o, d]),
                         strict=True):
             c.append(v)
-    return tuple(np.concatenate(c).astype(t) for c, t in
-                 zip(cols, (np.int64, np.int64, np.int64, float), strict=True))
+    out, row, order, coef = (np.concatenate(c) for c in cols)
+    by = np.argsort(out, kind="stable")
+    start = np.searchsorted(out[by], np.arange(len(oo) + 1))
+    return (start.astype(np.int64), row[by].astype(np.int64), order[by].astype(np.int64),
+            coef[by].astype(float))
 
 
 def _names(x) -> list[str]:

@@ -3,8 +3,9 @@ in lockstep.
 
 (K + s C + s^2 M) X = F0 + s F1 at each s = j w by Givens QR (no pivoting, so every
 frequency takes the same steps and each rotation is one vector loop; a unitary
-factorisation is backward stable with no growth factor), skipping the rotations that meet
-structural zeros, and the outputs formed from the sparse output maps in the same pass.
+factorisation is backward stable with no growth factor), the unknowns in an order of
+little fill-in, each rotation taking only the columns where its rows have a structural
+nonzero, and the outputs formed from the sparse output maps in the same pass.
 The numpy twin solves the same complex systems with LAPACK (``numpy.linalg.solve``) and
 forms the same outputs; both flag an exactly singular matrix (an undamped pole on the
 grid) in ``singular_at``.
@@ -24,32 +25,100 @@ FRF_LANES = 32  # frequencies solved together: each rotation is one vector loop
 def givens_pattern(pattern: np.ndarray) -> np.ndarray:
     """The (column, row) pairs of the Givens QR sequence of a matrix whose structural
     nonzeros are ``pattern`` (n, n) that meet a nonzero (fill-in included); the others
-    are identities and are skipped. Shape (n_rotations, 2), int64, read-only (one array
-    per pattern, kept: a model's every frequency response asks for the same one)."""
+    are identities and are skipped. Shape (n_rotations, 2), int64."""
+    plan = givens_plan(pattern, np.zeros((np.shape(pattern)[0], 0), dtype=bool))
+    return np.stack([plan[0], plan[1]], axis=1)
+
+
+def givens_plan(pattern: np.ndarray, rhs_pattern: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The kernel's Givens QR of a matrix whose structural nonzeros are ``pattern``
+    (n, n), with right-hand sides whose structural nonzeros are ``rhs_pattern`` (n, b):
+    eight read-only int64 arrays, kept per pattern (a model's every frequency response
+    asks for the same plan).
+
+    - ``rot_c``, ``rot_r``: the rotations (column, row) that meet a nonzero, fill-in
+      included; the others are identities and are skipped.
+    - ``z_start``, ``z_cols``: rotation e's columns of the matrix right of its pivot
+      where either row is nonzero (``z_cols[z_start[e]:z_start[e + 1]]``).
+    - ``x_start``, ``x_cols``: the same for the right-hand sides' columns.
+    - ``r_start``, ``r_cols``: the triangle R's nonzeros right of the diagonal, row by row.
+
+    A column skipped is zero in both rows, and a rotation leaves it zero: the plan
+    changes no number, only the work (the 8x4's 12 x 12 solve in its own order of DOFs:
+    142 of 192 matrix columns rotated, 146 of 240 right-hand-side columns, 53 of 66
+    entries of R; :func:`givens_order` then lowers each)."""
     nz = np.array(pattern, dtype=bool)
-    return _pattern(nz.shape[0], nz.tobytes())
+    rhs = np.array(rhs_pattern, dtype=bool).reshape(nz.shape[0], -1)
+    return _plan(nz.shape[0], rhs.shape[1], nz.tobytes(), rhs.tobytes())
 
 
 @functools.lru_cache(maxsize=64)
-def _pattern(n: int, bits: bytes) -> np.ndarray:
+def _plan(n: int, b: int, bits: bytes, rhs_bits: bytes) -> tuple[np.ndarray, ...]:
     nz = np.frombuffer(bits, dtype=bool).reshape(n, n).copy()
-    pairs = []
+    x = np.frombuffer(rhs_bits, dtype=bool).reshape(n, b).copy()
+    rot, zc, xc = [], [], []
     for c in range(n):
         for r in range(c + 1, n):
             if nz[r, c]:
-                pairs.append((c, r))
+                rot.append((c, r))
                 nz[c, c:] |= nz[r, c:]
-                nz[r, c:] |= nz[c, c:]
+                nz[r, c:] = nz[c, c:]
                 nz[r, c] = False
-    out = np.array(pairs, dtype=np.int64).reshape(-1, 2)
-    out.flags.writeable = False
+                x[c] |= x[r]
+                x[r] = x[c]
+                zc.append(np.flatnonzero(nz[c, c + 1:]) + c + 1)
+                xc.append(np.flatnonzero(x[c]))
+    rows = [np.flatnonzero(nz[c, c + 1:]) + c + 1 for c in range(n)]
+    pairs = np.array(rot, dtype=np.int64).reshape(-1, 2)
+    out = (pairs[:, 0].copy(), pairs[:, 1].copy(), *_csr(zc), *_csr(xc), *_csr(rows))
+    for a in out:
+        a.flags.writeable = False
     return out
 
 
-def _rotate_rows_py(Ar, Ai, c, r, j0, j1, cg, sr, si):  # pragma: no cover - compiled
-    """Rows c and r of the complex lanes (Ar + j Ai)[:, j0:j1, :] times the rotation
-    [[cg, s], [-conj(s), cg]] (s = sr + j si per lane)."""
-    for j in range(j0, j1):
+def givens_order(pattern: np.ndarray, rhs_pattern: np.ndarray) -> np.ndarray:
+    """An order of the unknowns for the Givens QR of a matrix with structural nonzeros
+    ``pattern`` (n, n, symmetric) and right-hand sides ``rhs_pattern`` (n, b): the
+    greedy minimum-degree order (the unknown with the fewest neighbours first, its
+    neighbours then joined), or the given order where that is no more work. A different
+    order changes the rounding, not the solution, and the rotations' fill-in: the 8x4's
+    solve takes 21 rotations instead of 30, 83 matrix columns instead of 142, 94
+    right-hand-side columns instead of 146, and 44 entries of R instead of 53."""
+    nz = np.array(pattern, dtype=bool)
+    nz |= nz.T
+    rhs = np.array(rhs_pattern, dtype=bool).reshape(nz.shape[0], -1)
+    n = nz.shape[0]
+    joined, left, order = nz.copy(), list(range(n)), []
+    while left:
+        k = min(left, key=lambda i: (int(joined[i, left].sum()), i))
+        near = [j for j in left if joined[k, j] and j != k]
+        joined[np.ix_(near, near)] = True
+        order.append(k)
+        left.remove(k)
+    p = np.array(order, dtype=np.int64)
+    natural = np.arange(n, dtype=np.int64)
+    return p if _work(nz[np.ix_(p, p)], rhs[p]) < _work(nz, rhs) else natural
+
+
+def _work(nz: np.ndarray, rhs: np.ndarray) -> int:
+    """The plan's work: the columns its rotations take, and R's entries times the
+    right-hand sides in the back substitution."""
+    plan = givens_plan(nz, rhs)
+    return len(plan[0]) + len(plan[3]) + len(plan[5]) + len(plan[7]) * max(1, rhs.shape[1])
+
+
+def _csr(lists: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    start = np.zeros(len(lists) + 1, dtype=np.int64)
+    start[1:] = np.cumsum([len(v) for v in lists])
+    cols = np.concatenate(lists).astype(np.int64) if lists else np.zeros(0, np.int64)
+    return start, cols
+
+
+def _rotate_rows_py(Ar, Ai, c, r, cols, q0, q1, cg, sr, si):  # pragma: no cover - compiled
+    """Rows c and r of the complex lanes (Ar + j Ai)[:, cols[q0:q1], :] times the
+    rotation [[cg, s], [-conj(s), cg]] (s = sr + j si per lane)."""
+    for q in range(q0, q1):
+        j = cols[q]
         for lane in range(Ar.shape[2]):
             xr = Ar[c, j, lane]
             xi = Ai[c, j, lane]
@@ -82,13 +151,15 @@ def _load_py(K, C, M, F0, F1, w, k0, nb, wl, Zr, Zi, Xr, Xi):  # pragma: no cove
                 Xi[i, j, lane] = wl[lane] * F1[i, j]
 
 
-def _triangularise_py(Zr, Zi, Xr, Xi, pairs, cg, sr, si):  # pragma: no cover - compiled
-    """Givens QR of the lanes: the rotations ``pairs`` (column, row), applied to the
-    right-hand sides too."""
-    n, b, L = Zr.shape[0], Xr.shape[1], Zr.shape[2]
-    for e in range(pairs.shape[0]):
-        c = pairs[e, 0]
-        r = pairs[e, 1]
+def _triangularise_py(Zr, Zi, Xr, Xi, plan, cg, sr, si):  # pragma: no cover - compiled
+    """Givens QR of the lanes: the rotations of the plan (:func:`givens_plan`), applied
+    to the right-hand sides too, each to the columns it meets."""
+    L = Zr.shape[2]
+    rot_c, rot_r, z_start, z_cols, x_start, x_cols = plan[0], plan[1], plan[2], plan[3], \
+        plan[4], plan[5]
+    for e in range(rot_c.shape[0]):
+        c = rot_c[e]
+        r = rot_r[e]
         for lane in range(L):
             ar = Zr[c, c, lane]
             ai = Zi[c, c, lane]
@@ -108,15 +179,19 @@ def _triangularise_py(Zr, Zi, Xr, Xi, pairs, cg, sr, si):  # pragma: no cover - 
             Zi[c, c, lane] = ui * rho
             Zr[r, c, lane] = 0.0
             Zi[r, c, lane] = 0.0
-        _rotate_rows(Zr, Zi, c, r, c + 1, n, cg, sr, si)
-        _rotate_rows(Xr, Xi, c, r, 0, b, cg, sr, si)
+        _rotate_rows(Zr, Zi, c, r, z_cols, z_start[e], z_start[e + 1], cg, sr, si)
+        _rotate_rows(Xr, Xi, c, r, x_cols, x_start[e], x_start[e + 1], cg, sr, si)
 
 
-def _back_substitute_py(Zr, Zi, Xr, Xi, cg, sr, singular_at, k0, nb):  # pragma: no cover
-    """X = R^-1 (Q^H F) in place; ``singular_at`` set where R has an exact zero pivot."""
+def _back_substitute_py(Zr, Zi, Xr, Xi, plan, cg, sr, singular_at, k0,
+                        nb):  # pragma: no cover - compiled
+    """X = R^-1 (Q^H F) in place, over R's nonzeros (the plan's ``r_start``,
+    ``r_cols``); ``singular_at`` set where R has an exact zero pivot."""
     n, b, L = Zr.shape[0], Xr.shape[1], Zr.shape[2]
+    r_start, r_cols = plan[6], plan[7]
     for c in range(n - 1, -1, -1):
-        for r in range(c + 1, n):
+        for q in range(r_start[c], r_start[c + 1]):
+            r = r_cols[q]
             for j in range(b):
                 for lane in range(L):
                     zr = Zr[c, r, lane]
@@ -139,54 +214,67 @@ def _back_substitute_py(Zr, Zi, Xr, Xi, cg, sr, singular_at, k0, nb):  # pragma:
                 Xi[c, j, lane] = xr * sr[lane] + xi * cg[lane]
 
 
-def _outputs_py(Xr, Xi, wl, nz_out, nz_row, nz_order, nz_coef, ar, ai, fr, fi, H, k0,
-                nb):  # pragma: no cover - compiled
-    """The outputs sum coef s^order X[row] over the output maps' nonzeros, into H. The
-    sums' real and imaginary parts in arrays of their own (``ar``, ``ai``: outputs,
-    inputs, lanes) and each row taken as a slice before its lane loop: the compiler then
-    vectorises the lanes (twice as fast as one array of both parts indexed in the loop)."""
-    n_out, b, L = H.shape[0], Xr.shape[1], wl.shape[0]
-    ar[:] = 0.0
-    ai[:] = 0.0
-    for lane in range(L):  # s^0, s^1 = j w, s^2 = -w^2
-        fr[1, lane] = 0.0
-        fi[1, lane] = wl[lane]
-        fr[2, lane] = -wl[lane] * wl[lane]
-    for e in range(nz_out.shape[0]):
-        o = nz_out[e]
-        d = nz_row[e]
-        cf = nz_coef[e]
-        f_r = fr[nz_order[e]]
-        f_i = fi[nz_order[e]]
-        for j in range(b):
-            x_r = Xr[d, j]
-            x_i = Xi[d, j]
-            a_r = ar[o, j]
-            a_i = ai[o, j]
-            for lane in range(L):
-                a_r[lane] += cf * (f_r[lane] * x_r[lane] - f_i[lane] * x_i[lane])
-                a_i[lane] += cf * (f_r[lane] * x_i[lane] + f_i[lane] * x_r[lane])
+def _outputs_py(Xf_r, Xf_i, wl, nz_start, nz_row, nz_order, nz_coef, f1, f2, ar, ai, H,
+                k0, nb):  # pragma: no cover - compiled
+    """The outputs sum coef s^order X[row] over the output maps' nonzeros (output o's
+    are ``nz_start[o]`` to ``nz_start[o + 1]``), into H[:, :, k0:k0 + nb].
+
+    X's rows are read flat (``Xf_r``, ``Xf_i``: rows, inputs x lanes), and one output is
+    summed at a time in a buffer of the same shape (``ar``, ``ai``: 2 KB each for eight
+    inputs, so they stay in L1), each nonzero one loop over every input and lane. The
+    powers of s = j w are real factors per lane (``f1`` = w, ``f2`` = -w^2, repeated for
+    each input): s X = j w X takes its real part from X's imaginary one. On the 8x4 the
+    writing of H (12.5 MB) costs about as much as the sums: 0.7-1.1 ms measured alone,
+    on one thread or two (the memory's bandwidth, not the core, bounds it)."""
+    n_out, b, L = H.shape[0], H.shape[1], wl.shape[0]
+    bL = ar.shape[0]
+    for j in range(b):
+        for lane in range(L):
+            f1[j * L + lane] = wl[lane]
+            f2[j * L + lane] = -wl[lane] * wl[lane]
     for o in range(n_out):
-        for j in range(b):
-            h = H[o, j]
-            a_r = ar[o, j]
-            a_i = ai[o, j]
+        ar[:] = 0.0
+        ai[:] = 0.0
+        for e in range(nz_start[o], nz_start[o + 1]):
+            cf = nz_coef[e]
+            p = nz_order[e]
+            x_r = Xf_r[nz_row[e]]
+            x_i = Xf_i[nz_row[e]]
+            if p == 0:
+                for m in range(bL):
+                    ar[m] += cf * x_r[m]
+                for m in range(bL):
+                    ai[m] += cf * x_i[m]
+            elif p == 1:
+                for m in range(bL):
+                    ar[m] -= cf * f1[m] * x_i[m]
+                for m in range(bL):
+                    ai[m] += cf * f1[m] * x_r[m]
+            else:
+                for m in range(bL):
+                    ar[m] += cf * f2[m] * x_r[m]
+                for m in range(bL):
+                    ai[m] += cf * f2[m] * x_i[m]
+        for j in range(b):  # sliced first: the indices below are then known >= 0
+            h = H[o, j, k0:k0 + nb]
+            a_r = ar[j * L:j * L + nb]
+            a_i = ai[j * L:j * L + nb]
             for lane in range(nb):
-                h[k0 + lane, 0] = a_r[lane]
-                h[k0 + lane, 1] = a_i[lane]
+                h[lane] = complex(a_r[lane], a_i[lane])
 
 
 _load, _triangularise, _back_substitute, _outputs = inlined(
     _load_py, _triangularise_py, _back_substitute_py, _outputs_py)
 
 
-def _second_order_frf(K, C, M, F0, F1, pairs, nz_out, nz_row, nz_order, nz_coef, w, H,
+def _second_order_frf(K, C, M, F0, F1, plan, nz_start, nz_row, nz_order, nz_coef, w, H,
                       singular_at):  # pragma: no cover - compiled
-    """H[o, j, k] (a float (..., 2) view of complex) = sum over the nonzeros of the
-    output maps of coef * s^order * X[row, j] at s = j w[k], X solving
+    """H[o, j, k] (complex) = sum over output o's nonzeros of
+    the output maps (``nz_start[o]`` to ``nz_start[o + 1]`` of the table ``nz_row``,
+    ``nz_order``, ``nz_coef``) of coef * s^order * X[row, j] at s = j w[k], X solving
     (K + s C + s^2 M) X = F0 + s F1, with X's rows n .. n + b the identity (the direct
-    input terms); ``singular_at[k]`` set where the matrix is singular. ``pairs`` are the
-    Givens rotations (column, row) that meet a structural nonzero."""
+    input terms); ``singular_at[k]`` set where the matrix is singular. ``plan`` is the
+    Givens QR's (:func:`givens_plan` of the matrices' and F0, F1's patterns)."""
     n = K.shape[0]
     b = F0.shape[1]
     L = FRF_LANES
@@ -198,21 +286,22 @@ def _second_order_frf(K, C, M, F0, F1, pairs, nz_out, nz_row, nz_order, nz_coef,
     cg = np.empty(L)
     sr = np.empty(L)
     si = np.empty(L)
-    ar = np.empty((H.shape[0], b, L))
-    ai = np.empty((H.shape[0], b, L))
-    fr = np.zeros((3, L))
-    fi = np.zeros((3, L))
-    for lane in range(L):
-        fr[0, lane] = 1.0
+    Xf_r = Xr.reshape(n + b, b * L)  # the same memory, read flat by the outputs
+    Xf_i = Xi.reshape(n + b, b * L)
+    f1 = np.empty(b * L)
+    f2 = np.empty(b * L)
+    ar = np.empty(b * L)
+    ai = np.empty(b * L)
     for j in range(b):
         for lane in range(L):
             Xr[n + j, j, lane] = 1.0
     for k0 in range(0, w.shape[0], L):
         nb = min(L, w.shape[0] - k0)
         _load(K, C, M, F0, F1, w, k0, nb, wl, Zr, Zi, Xr, Xi)
-        _triangularise(Zr, Zi, Xr, Xi, pairs, cg, sr, si)
-        _back_substitute(Zr, Zi, Xr, Xi, cg, sr, singular_at, k0, nb)
-        _outputs(Xr, Xi, wl, nz_out, nz_row, nz_order, nz_coef, ar, ai, fr, fi, H, k0, nb)
+        _triangularise(Zr, Zi, Xr, Xi, plan, cg, sr, si)
+        _back_substitute(Zr, Zi, Xr, Xi, plan, cg, sr, singular_at, k0, nb)
+        _outputs(Xf_r, Xf_i, wl, nz_start, nz_row, nz_order, nz_coef, f1, f2, ar, ai, H, k0,
+                 nb)
 
 
 # an exact zero on R's diagonal (an undamped pole on the grid) is flagged for the caller
@@ -222,9 +311,9 @@ second_order_frf_compiled = (njit(cache=True, nogil=True, error_model="numpy",
                              if njit is not None else None)
 
 
-def second_order_frf_numpy(K, C, M, F0, F1, pairs, nz_out, nz_row, nz_order, nz_coef, w, H,
-                           singular_at):
-    """The same responses by one LAPACK solve per frequency (``pairs`` is not needed)."""
+def second_order_frf_numpy(K, C, M, F0, F1, plan, nz_start, nz_row, nz_order, nz_coef,
+                           w, H, singular_at):
+    """The same responses by one LAPACK solve per frequency (``plan`` is not needed)."""
     n, b = K.shape[0], F0.shape[1]
     s = 1j * w
     Z = K[None] + s[:, None, None] * C[None] + (s * s)[:, None, None] * M[None]
@@ -236,6 +325,7 @@ def second_order_frf_numpy(K, C, M, F0, F1, pairs, nz_out, nz_row, nz_order, nz_
                         np.broadcast_to(np.eye(b), (w.size, b, b))], axis=1)  # (nw, n+b, b)
     powers = np.stack([np.ones_like(s), s, s * s])  # (3, nw)
     out = np.zeros((H.shape[0], b, w.size), dtype=complex)
+    nz_out = np.repeat(np.arange(H.shape[0]), np.diff(nz_start))
     for o, d, order, cf in zip(nz_out, nz_row, nz_order, nz_coef, strict=True):
         out[o] += cf * powers[order][None, :] * X[:, d, :].T
-    H[..., 0], H[..., 1] = out.real, out.imag
+    H[...] = out

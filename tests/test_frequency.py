@@ -150,6 +150,18 @@ def test_unknown_names(paper):
         frequency_response(paper, "road_frnt", "seat_disp", W)
     with pytest.raises(AnalysisInputError, match="needs a speed"):
         frequency_response(paper, "road", "seat_disp", W)
+    with pytest.raises(SignalNameError, match="output \\['seat_disp'\\] is unknown"):
+        frequency_response(paper, "road_front", [["seat_disp"]], W)  # unhashable: unknown
+    ss = paper.state_space()
+    assert [ss.output_index(o) for o in ss.outputs] == list(range(len(ss.outputs)))
+    assert [ss.input_index(i) for i in ss.inputs] == list(range(len(ss.inputs)))
+
+
+@pytest.mark.parametrize("w", [[], [[1.0, 2.0]], [1.0, np.nan], [np.inf, 1.0], [-1e-9, 1.0],
+                               [1.0, -np.inf], [np.nan]])
+def test_bad_frequencies_are_one_line(paper, w):
+    with pytest.raises(AnalysisInputError, match="finite values >= 0 rad/s"):
+        frequency_response(paper, "road_front", "seat_disp", np.array(w, dtype=float))
 
 
 def test_threads_split_the_grid_and_give_the_same_digits(monkeypatch):

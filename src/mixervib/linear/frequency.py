@@ -296,7 +296,9 @@ def frequency_response(
     """
     ss = _as_state_space(system)
     w = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
-    if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)) or np.any(w < 0):
+    # min and max are NaN where any value is: one pass each, a fifth of the time of
+    # isfinite and a comparison (which each make an array)
+    if w.ndim != 1 or w.size == 0 or not (w.min() >= 0.0 and w.max() < np.inf):
         raise AnalysisInputError("omega_rad_s must be a non-empty 1-D array of finite "
                                  "values >= 0 rad/s")
     in_names, out_names = _names(inputs), _names(outputs)
@@ -305,12 +307,12 @@ def frequency_response(
     base = sorted({idx for t in terms for idx, _, _ in t})
 
     s = 1j * w
-    n = ss.A.shape[0]
     so = ss.mechanical_model if check_method(method) == "auto" else None
     Hb = None if so is None else _second_order_solve(so, [ss.inputs[i] for i in base],
                                                      [ss.outputs[r] for r in rows], w)
     if Hb is not None:
         return _frequency_response(ss, w, s, Hb, terms, base, in_names, out_names, rows)
+    n = ss.A.shape[0]
     mf = choose_modal(ss.A, method)
     if mf is not None:  # the residue form, guarded (Residues redoes the lost frequencies)
         res = Residues.of(ss.A, ss.B[:, base], ss.C[rows], np.zeros((len(rows), len(base))),

@@ -8,7 +8,8 @@ frequency blocks and a stack's variants, :mod:`mixervib.threads`) use the machin
 cores, as they do for a user (``MIXERVIB_THREADS``, set here since ``OMP_NUM_THREADS=1``
 would otherwise pin them too; the FRF rows also time one thread, and the Dask rows'
 baseline is the one-process sweep on one). Every timing is the median of repeated runs
-after a warm-up, in this one process, with the spread (min to max).
+after a warm-up, in this one process, with the spread (min to max); the fast paths' rows
+time ours and the baseline in alternation (:func:`timed_together`).
 """
 
 from __future__ import annotations
@@ -91,6 +92,53 @@ def timed(fn, repeat, budget_s=1.0):
     return statistics.median(times), min(times), max(times), result
 
 
+def timed_together(slow, fast, slow_repeat, fast_repeat, budget_s=1.0):
+    """The baseline ``slow`` and each of ``fast`` (ours; ours on one thread) timed in
+    alternation: a batch of each fast function, then one baseline run, ``slow_repeat``
+    times, then a last batch. A change of this shared machine's speed (it moves by 20-40 %
+    within minutes) then meets both sides of the ratio, which timing one side after the
+    other did not. Each fast function runs at least ``fast_repeat`` times in all, and
+    each batch until its share of ``budget_s`` is spent. Returns :func:`timed`'s tuple for
+    the baseline and a list of them for ``fast``."""
+    slow()  # warm-up
+    for fn in fast:
+        fn()
+    batches = max(1, slow_repeat) + 1
+    per_batch = -(-fast_repeat // batches)
+    slow_times, fast_times = [], [[] for _ in fast]
+    slow_result, fast_results = None, [None] * len(fast)
+
+    def batch():
+        for k, fn in enumerate(fast):
+            spent = count = 0
+            while count < per_batch or (spent < budget_s / batches and count < 1000 // batches):
+                t0 = time.perf_counter()
+                fast_results[k] = fn()
+                fast_times[k].append(time.perf_counter() - t0)
+                spent, count = spent + fast_times[k][-1], count + 1
+
+    for _ in range(batches - 1):
+        batch()
+        t0 = time.perf_counter()
+        slow_result = slow()
+        slow_times.append(time.perf_counter() - t0)
+    batch()
+
+    def summary(times, result):
+        return statistics.median(times), min(times), max(times), result
+
+    return summary(slow_times, slow_result), [summary(t, r) for t, r in
+                                              zip(fast_times, fast_results, strict=True)]
+
+
+def one_thread(fn):
+    """``fn`` run with mixervib's kernels on one thread (the rows' second figure)."""
+    def run():
+        with _one_thread():
+            return fn()
+    return run
+
+
 def rel_error(ours, ref):
     ours, ref = np.asarray(ours), np.asarray(ref)
     scale = np.abs(ref).max()
@@ -142,9 +190,10 @@ def case_time_passive(car, steps, repeat, roofs):
     # from zero: a damped tyre's state carries E u(0), which lsim's x(0) = 0 would set moving
     u -= u[:, :1]
     inputs = dict(zip(ss.inputs, u, strict=True))
-    ours = timed(lambda: mv.simulate(ss, t, inputs, hold="zoh").y, repeat)
     sys_s = ss.to_scipy()
-    base = timed(lambda: signal.lsim(sys_s, u.T, t, interp=False)[1].T, max(1, repeat // 2))
+    base, (ours,) = timed_together(lambda: signal.lsim(sys_s, u.T, t, interp=False)[1].T,
+                                   [lambda: mv.simulate(ss, t, inputs, hold="zoh").y],
+                                   max(1, repeat // 2), repeat)
     hw = hardware_limit(len(car.dofs), len(ins), len(outs), False, roofs)
     return row(f"time response, passive {_label(car)}, {steps:,} steps, {len(ins)} inputs "
                "(ZOH)", ours, "scipy.signal.lsim (interp=False)", base,
@@ -168,9 +217,10 @@ def case_time_iff(car, steps, repeat, roofs):
     u = np.cumsum(rng.normal(size=(len(road), t.size)), axis=1) * 1e-6
     u -= u[:, :1]  # from rest in both (see case_time_passive)
     inputs = dict(zip(cl.inputs, u, strict=True))
-    ours = timed(lambda: mv.simulate(cl, t, inputs, hold="foh").y, repeat)
     sys_c = cl.to_control()
-    base = timed(lambda: control.forced_response(sys_c, T=t, U=u).outputs, 1)
+    base, (ours,) = timed_together(lambda: control.forced_response(sys_c, T=t, U=u).outputs,
+                                   [lambda: mv.simulate(cl, t, inputs, hold="foh").y],
+                                   1, repeat)
     hw = hardware_limit(len(car.dofs) + 1, len(road), 2, True, roofs)  # and the integrator
     return row(f"time response, IFF closed loop of the {_label(car)} ({cl.A.shape[0]} states)"
                f", {steps:,} steps (FOH)", ours, "control.forced_response", base,
@@ -188,13 +238,13 @@ def case_frf(car, repeat):
     ss = full.select(outputs=[o for o, d in zip(full.outputs, full.D_dot, strict=True)
                               if not d.any()])
     w = np.geomspace(1.0, 1.0e4, 2000)
-    ours = timed(lambda: mv.frequency_response(ss, list(ss.inputs), list(ss.outputs), w).H,
-                 repeat)
-    with _one_thread():
-        one = timed(lambda: mv.frequency_response(ss, list(ss.inputs), list(ss.outputs),
-                                                  w).H, repeat)
     sys_c = ss.to_control()
-    base = timed(lambda: control.frequency_response(sys_c, w).complex, repeat)
+
+    def ours_fn():
+        return mv.frequency_response(ss, list(ss.inputs), list(ss.outputs), w).H
+
+    base, (ours, one) = timed_together(lambda: control.frequency_response(sys_c, w).complex,
+                                       [ours_fn, one_thread(ours_fn)], repeat, repeat)
     return row(f"FRF of the {_label(car)}, all {len(ss.inputs)} inputs to all "
                f"{len(ss.outputs)} outputs, 2,000 frequencies", ours,
                "control.frequency_response", base, rel_error(ours[3], base[3]),
@@ -257,14 +307,12 @@ def case_frf_variants(car, n_variants, repeat):
         mats = stacked_matrices(car, values)
         return batched_frf(*state_matrices(mats, inputs, out), w)[:, 0, 0, :]
 
-    ours = timed(ours_fn, repeat)
-    with _one_thread():
-        one = timed(ours_fn, repeat)
     systems = [car.with_values({k: float(v[i]) for k, v in values.items()})
                .state_space().select(inputs=[first], outputs=["seat_acc"]).to_control()
                for i in range(n_variants)]
-    base = timed(lambda: np.array([np.ravel(control.frequency_response(s, w).complex)
-                                   for s in systems]), 1)
+    base, (ours, one) = timed_together(
+        lambda: np.array([np.ravel(control.frequency_response(s, w).complex)
+                          for s in systems]), [ours_fn, one_thread(ours_fn)], 1, repeat)
     return row(f"FRF of {n_variants:,} {_label(car)} variants ({len(values)} parameters), 500 "
                "frequencies, seat output (assembly included in ours)", ours,
                "loop of control.frequency_response", base, rel_error(ours[3], base[3]),
@@ -279,9 +327,9 @@ def case_modes_variants(car, n_variants, repeat):
     values = _variant_values(car, _scatter_names(car, MODES_SCATTER), n_variants, 4)
     mats = stacked_matrices(car, values)
     M, K = mats["M"], mats["K"]
-    ours = timed(lambda: batched_modes(M, K), repeat)
-    base = timed(lambda: np.array([np.sqrt(linalg.eigh(K[i], M[i], eigvals_only=True))
-                                   for i in range(n_variants)]), 1)
+    base, (ours,) = timed_together(
+        lambda: np.array([np.sqrt(linalg.eigh(K[i], M[i], eigvals_only=True))
+                          for i in range(n_variants)]), [lambda: batched_modes(M, K)], 1, repeat)
     return row(f"modes of {n_variants:,} {_label(car)} variants ({M.shape[1]} DOFs)", ours,
                "loop of scipy.linalg.eigh(K, M)", base, rel_error(ours[3], base[3]))
 

@@ -51,6 +51,19 @@ def machine_roofs() -> dict:
     return {"flops_per_s": 2 * 1500**3 / t_mm, "bytes_per_s": 2 * big.nbytes / t_cp}
 
 
+def roofs_around(fn, run_roofs: dict):
+    """``fn()`` between two measurements of the roofs, and their mean: a row's limit from
+    the roofs of its own minutes, since this VM's speed moves within a run (the run's
+    roofs, measured at its start, moved by 19 % (compute) and 35 % (memory) between three
+    runs on 2026-12-21). Returns fn's result, the mean roofs, and the record of both
+    measurements with the run's roofs beside them."""
+    before = machine_roofs()
+    result = fn()
+    after = machine_roofs()
+    roofs = {k: (before[k] + after[k]) / 2 for k in before}
+    return result, roofs, {**roofs, "before": before, "after": after, "run": run_roofs}
+
+
 def _wall(fn) -> float:
     t0 = time.perf_counter()
     fn()
@@ -191,10 +204,12 @@ def case_time_passive(car, steps, repeat, roofs):
     u -= u[:, :1]
     inputs = dict(zip(ss.inputs, u, strict=True))
     sys_s = ss.to_scipy()
-    base, (ours,) = timed_together(lambda: signal.lsim(sys_s, u.T, t, interp=False)[1].T,
-                                   [lambda: mv.simulate(ss, t, inputs, hold="zoh").y],
-                                   max(1, repeat // 2), repeat)
-    hw = hardware_limit(len(car.dofs), len(ins), len(outs), False, roofs)
+    (base, (ours,)), roofs, measured = roofs_around(lambda: timed_together(
+        lambda: signal.lsim(sys_s, u.T, t, interp=False)[1].T,
+        [lambda: mv.simulate(ss, t, inputs, hold="zoh").y], max(1, repeat // 2), repeat),
+        roofs)
+    hw = {**hardware_limit(len(car.dofs), len(ins), len(outs), False, roofs),
+          "roofs": measured}
     return row(f"time response, passive {_label(car)}, {steps:,} steps, {len(ins)} inputs "
                "(ZOH)", ours, "scipy.signal.lsim (interp=False)", base,
                rel_error(ours[3], base[3]), steps_per_s=steps / ours[0], hardware=hw,
@@ -218,10 +233,11 @@ def case_time_iff(car, steps, repeat, roofs):
     u -= u[:, :1]  # from rest in both (see case_time_passive)
     inputs = dict(zip(cl.inputs, u, strict=True))
     sys_c = cl.to_control()
-    base, (ours,) = timed_together(lambda: control.forced_response(sys_c, T=t, U=u).outputs,
-                                   [lambda: mv.simulate(cl, t, inputs, hold="foh").y],
-                                   1, repeat)
-    hw = hardware_limit(len(car.dofs) + 1, len(road), 2, True, roofs)  # and the integrator
+    (base, (ours,)), roofs, measured = roofs_around(lambda: timed_together(
+        lambda: control.forced_response(sys_c, T=t, U=u).outputs,
+        [lambda: mv.simulate(cl, t, inputs, hold="foh").y], 1, repeat), roofs)
+    hw = {**hardware_limit(len(car.dofs) + 1, len(road), 2, True, roofs),  # and the integrator
+          "roofs": measured}
     return row(f"time response, IFF closed loop of the {_label(car)} ({cl.A.shape[0]} states)"
                f", {steps:,} steps (FOH)", ours, "control.forced_response", base,
                rel_error(ours[3], base[3]), steps_per_s=steps / ours[0], hardware=hw,
@@ -868,6 +884,12 @@ def main(argv=None) -> int:
                   f"{100 * r['hardware_fraction']:.0f} % of the estimated limit "
                   f"{hw['limit_steps_per_s'] / 1e6:.0f} million steps/s ({hw['bound_by']}: "
                   f"{hw['flops_per_step']} flops, {hw['bytes_per_step']} bytes a step)")
+            if "roofs" in hw:
+                rf = hw["roofs"]
+                print(f"    roofs around the row: {rf['flops_per_s'] / 1e9:.1f} Gflop/s, "
+                      f"{rf['bytes_per_s'] / 1e9:.1f} GB/s (the run's: "
+                      f"{rf['run']['flops_per_s'] / 1e9:.1f}, "
+                      f"{rf['run']['bytes_per_s'] / 1e9:.1f})")
         elif "steps_per_s" in r:
             print(f"    {r['steps_per_s'] / 1e6:.2f} million steps/s")
         if "one_thread_s" in r:

@@ -897,8 +897,10 @@ def main(argv=None) -> int:
                   f"{r['one_thread_ratio']:.1f}x")
     print(f"roofs measured on this machine: {roofs['flops_per_s'] / 1e9:.1f} Gflop/s "
           f"(one core, BLAS), {roofs['bytes_per_s'] / 1e9:.1f} GB/s (copy)")
-    print("running the FE timings ...", file=sys.stderr, flush=True)
-    timings = fem_timings(car.params) if not args.only or "FE" in args.only else []
+    timings = []
+    if not args.only or "FE" in args.only:
+        print("running the FE timings ...", file=sys.stderr, flush=True)
+        timings = fem_timings(car.params)
     for r in timings:
         print(f"FE {r['step']:<52} {r['seconds']:>9.3f} s")
     if timings:

@@ -574,6 +574,15 @@ def test_grid_steps_and_scaled_copy_against_numpy():
             ub[-1] = bad
             assert not fn(ub, 1.0, out)
         assert not fn(np.full(3, 1e308), 10.0, np.empty(3))  # finite, overflowing
+        for n in range(0, 11):  # every remainder of the four-sample turns
+            v = rng.normal(size=n)
+            out = np.empty(n)
+            assert fn(v, 3.0, out)
+            np.testing.assert_array_equal(out, 3.0 * v)
+            for k in range(n):
+                vb = v.copy()
+                vb[k] = np.nan
+                assert not fn(vb, 1.0, np.empty(n)), (n, k)
 
 
 def test_the_numpy_twins_run_the_whole_engine_without_numba():

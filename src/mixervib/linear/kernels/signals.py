@@ -39,13 +39,31 @@ def grid_steps_numpy(t):
 
 def _scaled_copy(src, gain, dst):  # pragma: no cover - compiled
     """dst = gain * src; True where every product is finite (v - v is 0 for a finite v and
-    NaN otherwise, so one sum carries the verdict without a branch in the loop)."""
-    acc = 0.0
-    for k in range(src.shape[0]):
-        v = gain * src[k]
-        dst[k] = v
-        acc += v - v
-    return acc == 0.0
+    NaN otherwise, so a sum carries the verdict without a branch in the loop). Four sums,
+    one a sample in turn: one sum waited on each addition's latency. Four inputs of 1e6
+    samples, medians of 40 calls alternated, two runs: 4.5 and 4.8 ms with one sum, 3.7
+    and 4.4 ms with four. A sum of exact zeros is zero however it is grouped, so the
+    verdict is the same."""
+    n = src.shape[0]
+    a0 = a1 = a2 = a3 = 0.0
+    k = 0
+    while k + 3 < n:
+        v0 = gain * src[k]
+        v1 = gain * src[k + 1]
+        v2 = gain * src[k + 2]
+        v3 = gain * src[k + 3]
+        dst[k], dst[k + 1], dst[k + 2], dst[k + 3] = v0, v1, v2, v3
+        a0 += v0 - v0
+        a1 += v1 - v1
+        a2 += v2 - v2
+        a3 += v3 - v3
+        k += 4
+    while k < n:
+        v0 = gain * src[k]
+        dst[k] = v0
+        a0 += v0 - v0
+        k += 1
+    return (a0 + a1) + (a2 + a3) == 0.0
 
 
 def scaled_copy_numpy(src, gain, dst):

@@ -244,6 +244,33 @@ def test_a_run_that_is_not_finite_is_made_again_by_the_exact_one(monkeypatch):
     assert r.integrator == "exact" and np.all(np.isfinite(r.y))
 
 
+def test_buffers_of_one_step_s_room_give_the_same_run(monkeypatch):
+    """A run stops for more room before a step that might not have it: a step may add its
+    changes' limit plus one event per element (its last cut can change them all) and one
+    grazing per element. With buffers of just that room the run resumes after nearly every
+    event, never writes past a buffer, and gives the same events and outputs."""
+    full = _bump_run()
+    calls = []
+    real = kernels.corrected_run
+
+    def counted(arrays, u, dt, k, x, reg, X, R, events, graz, max_events):
+        out = real(arrays, u, dt, k, x, reg, X, R, events, graz, max_events)
+        calls.append((out[2] <= events.shape[0] and out[3] <= graz.shape[0],
+                      events.shape[0], graz.shape[0], reg.size))
+        return out
+
+    monkeypatch.setattr(corrected, "EVENT_ROWS", 1)
+    monkeypatch.setattr(corrected, "GRAZING_ROWS", 1)
+    monkeypatch.setattr(kernels, "corrected_run", counted)
+    small = _bump_run()
+    n_el = calls[0][3]
+    assert all(c[0] for c in calls) and len(calls) > 10
+    assert calls[0][1:3] == (corrected.MAX_EVENTS_PER_STEP + n_el, n_el)
+    assert small.integrator == full.integrator == "hermite"
+    assert small.events == full.events and small.grazings == full.grazings
+    np.testing.assert_array_equal(small.y, full.y)
+
+
 def test_a_step_with_too_many_changes_is_refused_in_one_line(monkeypatch):
     monkeypatch.setattr(corrected, "MAX_EVENTS_PER_STEP", 1)
     with pytest.raises(AnalysisInputError) as err:

@@ -43,6 +43,7 @@ from mixervib.linear.switched import MAX_EVENTS_PER_STEP, SwitchedResult, switch
 from mixervib.linear.switched_modes import foh
 
 COND_LIMIT = 1e8  # the first regime's eigenvectors, as the linear engine's modal form
+EVENT_ROWS, GRAZING_ROWS = 32768, 1024  # the run's buffers (a minute's record: one call)
 HOLD_LIMIT = 0.4
 """The largest |lambda| h (the first regime's fastest eigenvalue times the step) the hold
 is used at; beyond it the exact integrator runs. The hold's error grows as its fourth
@@ -299,7 +300,8 @@ def simulate_corrected(A, Bw, C, Dw, elements: list, u: np.ndarray, dt: float,
     R = np.empty((len(elements), N), dtype=np.int64)
     x, reg = np.array(x0, dtype=float), m.init.copy()
     X[:, 0], R[:, 0] = x, reg
-    buffers = (np.empty((32768, 3)), np.empty((1024, 2)))
+    ev_room, gz_room = corrected.step_room(MAX_EVENTS_PER_STEP, len(elements))
+    buffers = (np.empty((max(EVENT_ROWS, ev_room), 3)), np.empty((max(GRAZING_ROWS, gz_room), 2)))
     used = np.flatnonzero(np.any(u != 0.0, axis=1))  # inputs zero throughout: skipped
     arrays, u_used = m.arrays(used), np.ascontiguousarray(u[used])
     events, grazings, k = [], [], 1

@@ -237,6 +237,14 @@ class _Model:
         self.U, self.Uq, self.M = self.Ut.T, self.Uqt.T, self.Mt.transpose(0, 2, 1)
 
 
+def step_room(max_events: int, n_elements: int) -> tuple[int, int]:
+    """The buffer rows one step may fill: events, grazings. A step stops after more than
+    ``max_events`` changes, and its last cut may change every element at once; an element
+    grazes once a step at most (it is then held to the step's end). A run stops for more
+    room before a step that might not have it."""
+    return max_events + n_elements, n_elements
+
+
 def run_numpy(arrays, u, dt, k0, x, reg, X, R, events, graz, max_events):
     """Steps k0.. of the record u (inputs, samples) from x with the regimes ``reg`` (both
     updated in place): the states into X, the regimes into R, each event (time, element,
@@ -246,8 +254,9 @@ def run_numpy(arrays, u, dt, k0, x, reg, X, R, events, graz, max_events):
     m = _Model(arrays)
     N, nu = u.shape[1], u.shape[0]
     evs, gzs = [], []
+    ev_room, gz_room = step_room(max_events, reg.size)
     for k in range(k0, N):
-        if len(evs) + max_events > events.shape[0] or len(gzs) + max_events > graz.shape[0]:
+        if len(evs) + ev_room > events.shape[0] or len(gzs) + gz_room > graz.shape[0]:
             break
         slope = (u[:, k] - u[:, k - 1]) / dt
         wa = np.concatenate((u[:, k - 1], slope, [1.0]))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from mixervib.linear.kernels._numba import helpers, njit
-from mixervib.linear.kernels.corrected import ROOT_TOL, SAME_INSTANT, after, guard_of
+from mixervib.linear.kernels.corrected import ROOT_TOL, SAME_INSTANT, after, guard_of, step_room
 from mixervib.linear.kernels.hermite_steps import active, part, rate, term_ends, whole
 
 
@@ -68,6 +68,7 @@ def _zero(kind, a0, ad0, a1, ad1, b0, bd0, b1, bd1, lo, hi, tau, just):
 
 _row, _cubic, _guard_of, _after, _project = helpers(_row, _cubic, guard_of, after, _project)
 _zero = helpers(_zero)[0]
+_step_room = helpers(step_room)[0]
 
 
 def _crossed(gtype, gi, gv, gn, glo, ghi, reg, flags, x1, wb, z1, taus, h):
@@ -218,8 +219,9 @@ def _run(m, u, dt, k0, x, reg, X, R, events, graz, max_events):  # pragma: no co
     flags = np.zeros(n_el, np.int8)
     wa, wb, wd = np.zeros(nw), np.zeros(nw), np.zeros(nw)
     counts = np.zeros(2, np.int64)  # events, grazings (an array: one compiled signature)
+    ev_room, gz_room = _step_room(max_events, n_el)
     for k in range(k0, N):
-        if counts[0] + max_events > events.shape[0] or counts[1] + max_events > graz.shape[0]:
+        if counts[0] + ev_room > events.shape[0] or counts[1] + gz_room > graz.shape[0]:
             return k, 1, counts[0], counts[1]
         for i in range(nu):
             s = (u[i, k] - u[i, k - 1]) / dt

@@ -9,6 +9,7 @@ import numpy as np
 
 from mixervib.comfort import spinal
 from mixervib.comfort.seat_bench import seat_bench
+from mixervib.control.iff import IFFController
 from mixervib.linear import signals
 from mixervib.linear.time import simulate, time_grid
 from mixervib.vehicles.catalogue import load_vehicle
@@ -74,8 +75,6 @@ def _switched() -> list[Check]:
 def _hermite_against_exact() -> Check:
     """mixer-6x4 over a 16 cm bump at 30 km/h with every element (the seat's IFF loop at
     g = 100, leak 2 rad/s, saturating): the two integrators' seats at 1 kHz."""
-    from mixervib.control.iff import IFFController
-
     car, v = load_vehicle("mixer-6x4"), 30 / 3.6
     t = time_grid(1.2, 1e-3)
     seat = {i: simulate_nonlinear(car, t, {"road": signals.bump(0.16, 0.5, v)}, ["seat_acc"],

@@ -244,6 +244,10 @@ def test_givens_plan_of_the_8x4_does_the_work_its_docstring_says():
     assert (len(plan[3]), sum(n - 1 - c for c in plan[0])) == (142, 192)
     assert (len(plan[5]), len(plan[0]) * b) == (146, 240)
     assert (len(plan[7]), n * (n - 1) // 2) == (53, 66)
+    pattern, rhs = (so.K != 0) | (so.C != 0) | (so.M != 0), (so.F0 != 0) | (so.F1 != 0)
+    p = kernels.givens_order(pattern, rhs)
+    ordered = kernels.givens_plan(pattern[np.ix_(p, p)], rhs[p])
+    assert [len(ordered[i]) for i in (0, 3, 5, 7)] == [21, 83, 94, 44]  # givens_order's
 
 
 def test_frf_outside_the_kernels_range_takes_the_numpy_path(typical, monkeypatch):

@@ -302,6 +302,28 @@ def _subparsers():
     return out
 
 
+def _every_parser():
+    """Every command line's parser: the top level, the groups and the commands."""
+    stack, out = [("", build_parser())], {}
+    while stack:
+        prefix, parser = stack.pop()
+        out[prefix] = parser
+        for a in parser._actions:
+            if a.__class__.__name__ == "_SubParsersAction":
+                stack += [(f"{prefix} {k}".strip(), v) for k, v in a.choices.items()]
+    return out
+
+
+def test_every_command_and_group_prints_its_help():
+    # `mixervib --help` failed (argparse %-formats a command's line in its group's list,
+    # and fit's says "95 % intervals"); only the commands' own --help were tried
+    for name in _every_parser():
+        text = _help(name)
+        assert text.startswith("usage: mixervib"), name
+    listed = _help("")
+    assert "values, 95 %" in listed  # the line of fit, its % printed once
+
+
 def test_every_option_shows_its_unit_and_default_in_help():
     for name, parser in _subparsers().items():
         for a in parser._actions:

@@ -43,6 +43,12 @@ class _Help(argparse.RawDescriptionHelpFormatter):
         super().__init__(prog, max_help_position=30, width=100)
 
 
+def _listed(help_text: str) -> str:
+    """A command's line in its group's --help: argparse %-formats it (a description is
+    printed as written), so "95 % intervals" needs its % doubled."""
+    return help_text.replace("%", "%%")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="mixervib", description="Ride vibration of the truck concrete mixer.",
                  allow_abbrev=False, formatter_class=_Help)
@@ -53,8 +59,8 @@ def build_parser() -> argparse.ArgumentParser:
                             metavar="COMMAND")
 
     def add(name, func, help_text, model=True, concrete=True, lazy_epilog=None):
-        p = sub.add_parser(name, help=help_text, description=help_text, allow_abbrev=False,
-                           formatter_class=_Help)
+        p = sub.add_parser(name, help=_listed(help_text), description=help_text,
+                           allow_abbrev=False, formatter_class=_Help)
         p.set_defaults(func=func)
         p.lazy_epilog = lazy_epilog
         if model:
@@ -64,11 +70,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     def add_sub(parent, name, help_text, func=None):
         if func is None:  # a group of commands
-            p = parent.add_parser(name, help=help_text, description=help_text,
+            p = parent.add_parser(name, help=_listed(help_text), description=help_text,
                                   allow_abbrev=False, formatter_class=_Help)
             return p.add_subparsers(dest=f"{name}_command", required=True,
                                     parser_class=_Parser, metavar="COMMAND")
-        p = parent.add_parser(name, help=help_text, description=help_text,
+        p = parent.add_parser(name, help=_listed(help_text), description=help_text,
                               allow_abbrev=False, formatter_class=_Help)
         p.set_defaults(func=func)
         model_options(p)

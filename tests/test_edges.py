@@ -320,6 +320,8 @@ def test_every_command_and_group_prints_its_help():
     for name in _every_parser():
         text = _help(name)
         assert text.startswith("usage: mixervib"), name
+    refused(message="accepted: one of the commands that `mixervib --help` lists")
+    refused("fem", message="`mixervib fem --help` lists")
     listed = _help("")
     assert "values, 95 %" in listed  # the line of fit, its % printed once
 

@@ -43,6 +43,8 @@ class _Parser(argparse.ArgumentParser):
         m = _OPTION_MESSAGE.match(message)
         if m:  # our typed options name themselves: no "argument --x: --x = ..."
             message = m.group("msg")
+        if message == "the following arguments are required: COMMAND":
+            message += f"; accepted: one of the commands that `{self.prog} --help` lists"
         prog = self.prog.removeprefix("mixervib").strip()
         raise UsageError(f"{prog}: {message}" if prog else message)
 

@@ -628,3 +628,71 @@ def test_condition_from_a_known_inverse_equals_the_equilibrated_basis_own():
     want = np.linalg.norm(W, axis=(-2, -1)) * np.linalg.norm(np.linalg.inv(W), axis=(-2, -1))
     np.testing.assert_allclose(equilibrated_cond(V, np.linalg.inv(V)), want, rtol=1e-12)
     np.testing.assert_allclose(equilibrated_cond(V), want, rtol=1e-12)
+
+
+def test_streamed_frf_writes_the_numbers_the_cached_stores_write():
+    """An H from frf_result (64-byte aligned) large enough is written by non-temporal
+    stores; any other H through the cache. The same numbers, bit for bit: on the 8x4 at
+    1,000 frequencies (31 whole blocks and one of 8, 6.3 MB), on one thread, and through
+    frequency_response on every thread at 2,000."""
+    from mixervib.linear import frequency, kernels
+    from mixervib.linear.kernels import givens
+    from mixervib.vehicles import load_vehicle
+
+    _needs_numba()
+    full = load_vehicle("mixer-8x4").state_space()
+    ss = full.select(outputs=[o for o, d in zip(full.outputs, full.D_dot, strict=True)
+                              if not d.any()])
+    ins, outs = list(ss.inputs), list(ss.outputs)
+    _, matrices, plan, table = frequency._plan(ss.mechanical_model, ins, outs)
+
+    def misaligned(shape):  # 16 bytes past a line: every block's first line in part
+        nbytes = int(np.prod(shape)) * 16
+        raw = np.empty(nbytes + 80, dtype=np.uint8)
+        skip = -raw.ctypes.data % 64 + 16
+        return raw[skip:skip + nbytes].view(np.complex128).reshape(shape)
+
+    for nw in (1000, 2000):
+        w = np.geomspace(0.5, 2e4, nw)
+        shape = (len(outs), len(ins), nw)
+        assert shape[0] * shape[1] * nw * 16 >= givens.STREAM_BYTES * (2 if nw == 2000 else 1)
+        streamed, cached = kernels.frf_result(shape), misaligned(shape)
+        assert streamed.ctypes.data % 64 == 0 and cached.ctypes.data % 64 == 16
+        assert streamed.flags.c_contiguous and streamed.flags.writeable
+        for H in (streamed, cached):
+            H[...] = np.nan
+            kernels.second_order_frf(*matrices, plan, *table, w, H, np.zeros(nw, bool))
+        assert np.array_equal(streamed, cached)
+        if nw == 2000:  # the threads' spans: each its own aligned slice
+            api = frequency.frequency_response(ss, ins, outs, w).H
+            assert api.ctypes.data % 64 == 0 and np.array_equal(api, cached)
+        dense = frequency.frequency_response(ss, ins, outs, w, method="dense").H
+        assert np.allclose(streamed, dense, rtol=1e-9, atol=1e-12 * np.abs(dense).max())
+    assert kernels.frf_result((0, 8, 2000)).shape == (0, 8, 2000)
+
+
+def test_the_streamed_store_its_fence_and_the_address_compile_to_what_they_say():
+    import platform
+
+    from mixervib.linear.kernels._numba import address, store_fence, stream_complex
+
+    _needs_numba()
+    from numba import njit
+
+    @njit  # not cached: its LLVM IR can be read
+    def write(h, re, im):
+        for k in range(h.shape[0]):
+            stream_complex(h, k, re[k], im[k])
+        store_fence()
+        return address(h)
+
+    h = np.zeros(7, complex)
+    re, im = np.arange(7.0), -np.arange(7.0) / 3
+    assert write(h, re, im) == h.ctypes.data and np.array_equal(h, re + 1j * im)
+    every = np.zeros(14, complex)
+    write(every[::2], re, im)  # a strided view: each element where its stride puts it
+    assert np.array_equal(every[::2], re + 1j * im) and not every[1::2].any()
+    ir = write.inspect_llvm(write.signatures[0])
+    assert "!nontemporal" in ir and "fence seq_cst" in ir
+    if platform.machine().lower() in {"x86_64", "amd64"}:
+        assert "llvm.x86.sse.sfence" in ir  # a locked instruction does not order them

@@ -60,7 +60,7 @@ def _second_order_solve(so, inputs: list[str], outputs: list[str], w: np.ndarray
     w_max = float(np.max(w)) if w.size else 0.0
     if not max(scales[0], scales[1] * w_max, scales[2] * w_max ** 2) < KERNEL_RANGE:
         return None
-    H = np.empty((len(outputs), len(inputs), w.size), dtype=complex)  # every entry written
+    H = kernels.frf_result((len(outputs), len(inputs), w.size))  # every entry written
     bad = np.zeros(w.size, dtype=np.bool_)
     w = np.ascontiguousarray(w, dtype=float)
 

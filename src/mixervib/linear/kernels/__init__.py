@@ -42,7 +42,13 @@ from mixervib.linear.kernels import (
 )
 from mixervib.linear.kernels._numba import njit
 from mixervib.linear.kernels.generated import kernel_for as generated_recursion
-from mixervib.linear.kernels.givens import FRF_LANES, givens_order, givens_pattern, givens_plan
+from mixervib.linear.kernels.givens import (
+    FRF_LANES,
+    frf_result,
+    givens_order,
+    givens_pattern,
+    givens_plan,
+)
 from mixervib.linear.kernels.residue import SPECTRA_BLOCK
 
 COMPILED = njit is not None
@@ -110,7 +116,7 @@ def available() -> bool:
 
 
 __all__ = ["COMPILED", "FRF_LANES", "SPECTRA_BLOCK", "TWINS", "available", "chosen",
-           "corrected_run", "first_compile_notice", "generated_recursion", "givens_order",
-           "givens_pattern", "givens_plan", "grid_steps", "locate", "modal_recursion",
-           "quiet_steps", "residue_spectra", "residue_sums", "scaled_copy", "second_order_frf",
-           "symmetric_eigvals", "window_peak"]
+           "corrected_run", "first_compile_notice", "frf_result", "generated_recursion",
+           "givens_order", "givens_pattern", "givens_plan", "grid_steps", "locate",
+           "modal_recursion", "quiet_steps", "residue_spectra", "residue_sums", "scaled_copy",
+           "second_order_frf", "symmetric_eigvals", "window_peak"]

@@ -34,3 +34,84 @@ def helpers(*functions, reassociate: bool = False):
     jit = njit(cache=True, nogil=True, error_model="numpy",
                **({"fastmath": {"contract", "reassoc"}} if reassociate else {}))
     return tuple(jit(f) for f in functions)
+
+
+def _stream_complex_py(h, k, re, im):
+    """h[k] = re + j im (compiled: a store that bypasses the caches; see below)."""
+    h[k] = complex(re, im)
+
+
+def _store_fence_py():
+    """Compiled: the stores before it are seen before any after it (see below)."""
+
+
+def _address_py(a):
+    """The address of a's first element; 0 where numba is absent (nothing streams)."""
+    return 0
+
+
+stream_complex, store_fence, address = _stream_complex_py, _store_fence_py, _address_py
+
+if njit is not None:
+    import platform
+
+    from llvmlite import ir
+    from numba import types
+    from numba.core import cgutils
+    from numba.extending import intrinsic
+
+    _X86 = platform.machine().lower() in {"x86_64", "amd64", "i386", "i686", "x86"}
+
+    @intrinsic
+    def stream_complex(typingctx, h, k, re, im):
+        """h[k] = re + j im (h: 1-D complex128, its elements 16-byte aligned, which the
+        caller checks) as a non-temporal store: the line is written to memory without
+        first being read into the cache, so a result far larger than the caches costs
+        half the memory traffic. Whole 64-byte lines written in turn are what makes it
+        pay: a line written in part costs more than a cached store. :func:`store_fence`
+        after the last one, before the result is handed on."""
+        sig = types.void(h, k, re, im)
+
+        def codegen(context, builder, sig, args):
+            ary = context.make_array(sig.args[0])(context, builder, args[0])
+            ptr = cgutils.get_item_pointer(context, builder, sig.args[0], ary, [args[1]],
+                                           wraparound=False)
+            vec = ir.VectorType(ir.DoubleType(), 2)
+            value = ir.Constant(vec, ir.Undefined)
+            for lane, part in enumerate(args[2:]):
+                value = builder.insert_element(value, part, ir.Constant(ir.IntType(32), lane))
+            store = builder.store(value, builder.bitcast(ptr, vec.as_pointer()), align=16)
+            store.set_metadata("nontemporal", builder.module.add_metadata(
+                [ir.Constant(ir.IntType(32), 1)]))
+            return context.get_dummy_value()
+
+        return sig, codegen
+
+    @intrinsic
+    def store_fence(typingctx):
+        """The stores before it ordered before any after it, non-temporal ones included:
+        sfence on x86 (whose non-temporal stores are weakly ordered, and which LLVM's
+        sequentially consistent fence, a locked instruction there, does not order), and
+        that fence everywhere (dmb on ARM, whose barrier orders every store)."""
+        sig = types.void()
+
+        def codegen(context, builder, sig, args):
+            if _X86:
+                builder.call(cgutils.get_or_insert_function(
+                    builder.module, ir.FunctionType(ir.VoidType(), []), "llvm.x86.sse.sfence"),
+                    [])
+            builder.fence("seq_cst")
+            return context.get_dummy_value()
+
+        return sig, codegen
+
+    @intrinsic
+    def address(typingctx, a):
+        """The address of array a's first element, an unsigned integer."""
+        sig = types.uintp(a)
+
+        def codegen(context, builder, sig, args):
+            ary = context.make_array(sig.args[0])(context, builder, args[0])
+            return builder.ptrtoint(ary.data, context.get_value_type(types.uintp))
+
+        return sig, codegen

@@ -5,7 +5,9 @@ in lockstep.
 frequency takes the same steps and each rotation is one vector loop; a unitary
 factorisation is backward stable with no growth factor), the unknowns in an order of
 little fill-in, each rotation taking only the columns where its rows have a structural
-nonzero, and the outputs formed from the sparse output maps in the same pass.
+nonzero, and the outputs formed from the sparse output maps in the same pass. A large
+result allocated by :func:`frf_result` (on a cache line) is written by non-temporal
+stores, in whole lines (:data:`STREAM_BYTES`).
 The numpy twin solves the same complex systems with LAPACK (``numpy.linalg.solve``) and
 forms the same outputs; both flag an exactly singular matrix (an undamped pole on the
 grid) in ``singular_at``.
@@ -17,9 +19,27 @@ import functools
 
 import numpy as np
 
-from mixervib.linear.kernels._numba import inlined, njit
+from mixervib.linear.kernels._numba import address, inlined, njit, store_fence, stream_complex
 
 FRF_LANES = 32  # frequencies solved together: each rotation is one vector loop
+STREAM_BYTES = 2 ** 21
+"""A thread's slice of H from which it is streamed to memory (non-temporal stores), not
+written through the cache, which reads each line before writing it. The kernel on one
+thread against cached stores, alternating, on this 2-core VM (1 MB of L2 in all): 12.5 MB
+(the 8x4's 49 x 8 x 2,000) 0.80x the time, 25 MB (the 3-D) 0.68x, 4.5 MB (the half-car)
+0.9-1.0x, 0.16-1.6 MB 1.00-1.02x (and a small H stays in the cache for its reader). Only
+a 64-byte aligned H streams: a line written in part costs more than a cached store."""
+FRF_ALIGN = 64  # bytes: a cache line
+
+
+def frf_result(shape: tuple[int, int, int]) -> np.ndarray:
+    """An uninitialised complex H of ``shape`` (outputs, inputs, frequencies), its first
+    element on a 64-byte line: the kernel's streamed stores then write whole lines (each
+    thread's span is a whole number of 32 frequencies, 512 bytes)."""
+    nbytes = int(np.prod(shape)) * 16
+    raw = np.empty(nbytes + FRF_ALIGN, dtype=np.uint8)
+    skip = -raw.ctypes.data % FRF_ALIGN
+    return raw[skip:skip + nbytes].view(np.complex128).reshape(shape)
 
 
 def givens_pattern(pattern: np.ndarray) -> np.ndarray:
@@ -215,52 +235,94 @@ def _back_substitute_py(Zr, Zi, Xr, Xi, plan, cg, sr, singular_at, k0,
 
 
 def _outputs_py(Xf_r, Xf_i, wl, nz_start, nz_row, nz_order, nz_coef, f1, f2, ar, ai, H,
-                k0, nb):  # pragma: no cover - compiled
+                k0, nb, stream):  # pragma: no cover - compiled
     """The outputs sum coef s^order X[row] over the output maps' nonzeros (output o's
     are ``nz_start[o]`` to ``nz_start[o + 1]``), into H[:, :, k0:k0 + nb].
 
-    X's rows are read flat (``Xf_r``, ``Xf_i``: rows, inputs x lanes), and one output is
-    summed at a time in a buffer of the same shape (``ar``, ``ai``: 2 KB each for eight
-    inputs, so they stay in L1), each nonzero one loop over every input and lane. The
-    powers of s = j w are real factors per lane (``f1`` = w, ``f2`` = -w^2, repeated for
-    each input): s X = j w X takes its real part from X's imaginary one. On the 8x4 the
-    writing of H (12.5 MB) costs about as much as the sums: 0.7-1.1 ms measured alone,
-    on one thread or two (the memory's bandwidth, not the core, bounds it)."""
+    X's rows are read flat (``Xf_r``, ``Xf_i``: rows, inputs x lanes). An output of one
+    nonzero (a DOF's displacement, velocity or acceleration: 32 of the 8x4's 49) is
+    written straight from its row; any other is summed in a buffer of the same shape
+    (``ar``, ``ai``: 2 KB each for eight inputs, so they stay in L1), each nonzero one
+    loop over every input and lane, then written. The powers of s = j w are real factors
+    per lane (``f1`` = w, ``f2`` = -w^2, repeated for each input): s X = j w X takes its
+    real part from X's imaginary one. Where ``stream`` (the caller's test, see
+    :data:`STREAM_BYTES`) and the block is whole, H is written by streamed stores: on the
+    8x4 the writing of H (12.5 MB) through the cache took as long as the solve and the
+    sums together, bound by the memory (each line read before it is written), not the
+    core."""
     n_out, b, L = H.shape[0], H.shape[1], wl.shape[0]
-    bL = ar.shape[0]
+    whole = stream and nb == L
     for j in range(b):
         for lane in range(L):
             f1[j * L + lane] = wl[lane]
             f2[j * L + lane] = -wl[lane] * wl[lane]
     for o in range(n_out):
+        e0, e1 = nz_start[o], nz_start[o + 1]
+        if e1 - e0 == 1:  # one nonzero: written straight from X's row
+            _scaled(H, o, k0, nb, L, Xf_r[nz_row[e0]], Xf_i[nz_row[e0]], f1, f2,
+                    nz_coef[e0], nz_order[e0], whole)
+            continue
         ar[:] = 0.0
         ai[:] = 0.0
-        for e in range(nz_start[o], nz_start[o + 1]):
-            cf = nz_coef[e]
-            p = nz_order[e]
-            x_r = Xf_r[nz_row[e]]
-            x_i = Xf_i[nz_row[e]]
-            if p == 0:
-                for m in range(bL):
-                    ar[m] += cf * x_r[m]
-                for m in range(bL):
-                    ai[m] += cf * x_i[m]
-            elif p == 1:
-                for m in range(bL):
-                    ar[m] -= cf * f1[m] * x_i[m]
-                for m in range(bL):
-                    ai[m] += cf * f1[m] * x_r[m]
-            else:
-                for m in range(bL):
-                    ar[m] += cf * f2[m] * x_r[m]
-                for m in range(bL):
-                    ai[m] += cf * f2[m] * x_i[m]
+        for e in range(e0, e1):
+            _accumulate(ar, ai, Xf_r[nz_row[e]], Xf_i[nz_row[e]], f1, f2, nz_coef[e],
+                        nz_order[e])
         for j in range(b):  # sliced first: the indices below are then known >= 0
             h = H[o, j, k0:k0 + nb]
             a_r = ar[j * L:j * L + nb]
             a_i = ai[j * L:j * L + nb]
             for lane in range(nb):
-                h[lane] = complex(a_r[lane], a_i[lane])
+                _store(h, lane, a_r[lane], a_i[lane], whole)
+
+
+def _accumulate_py(ar, ai, x_r, x_i, f1, f2, cf, p):  # pragma: no cover - compiled
+    """(ar + j ai) += cf s^p (x_r + j x_i), elementwise (``f1`` = w, ``f2`` = -w^2)."""
+    n = ar.shape[0]
+    if p == 0:
+        for m in range(n):
+            ar[m] += cf * x_r[m]
+        for m in range(n):
+            ai[m] += cf * x_i[m]
+    elif p == 1:
+        for m in range(n):
+            ar[m] -= cf * f1[m] * x_i[m]
+        for m in range(n):
+            ai[m] += cf * f1[m] * x_r[m]
+    else:
+        for m in range(n):
+            ar[m] += cf * f2[m] * x_r[m]
+        for m in range(n):
+            ai[m] += cf * f2[m] * x_i[m]
+
+
+def _scaled_py(H, o, k0, nb, L, x_r, x_i, f1, f2, cf, p, whole):  # pragma: no cover
+    """H[o, j, k0:k0 + nb] = cf s^p (x_r + j x_i)[j L:j L + nb] for every input j: the
+    value the sums give for one nonzero (cf x rounded once either way)."""
+    for j in range(H.shape[1]):
+        h = H[o, j, k0:k0 + nb]
+        a = j * L
+        if p == 0:
+            for lane in range(nb):
+                _store(h, lane, cf * x_r[a + lane], cf * x_i[a + lane], whole)
+        elif p == 1:
+            for lane in range(nb):
+                g = cf * f1[a + lane]
+                _store(h, lane, -(g * x_i[a + lane]), g * x_r[a + lane], whole)
+        else:
+            for lane in range(nb):
+                g = cf * f2[a + lane]
+                _store(h, lane, g * x_r[a + lane], g * x_i[a + lane], whole)
+
+
+def _store_py(h, lane, re, im, stream):  # pragma: no cover - compiled
+    """h[lane] = re + j im, streamed to memory where ``stream``."""
+    if stream:
+        stream_complex(h, lane, re, im)
+    else:
+        h[lane] = complex(re, im)
+
+
+_store, _accumulate, _scaled = inlined(_store_py, _accumulate_py, _scaled_py)
 
 
 _load, _triangularise, _back_substitute, _outputs = inlined(
@@ -274,7 +336,9 @@ def _second_order_frf(K, C, M, F0, F1, plan, nz_start, nz_row, nz_order, nz_coef
     ``nz_order``, ``nz_coef``) of coef * s^order * X[row, j] at s = j w[k], X solving
     (K + s C + s^2 M) X = F0 + s F1, with X's rows n .. n + b the identity (the direct
     input terms); ``singular_at[k]`` set where the matrix is singular. ``plan`` is the
-    Givens QR's (:func:`givens_plan` of the matrices' and F0, F1's patterns)."""
+    Givens QR's (:func:`givens_plan` of the matrices' and F0, F1's patterns). H from
+    :func:`frf_result` is written by streamed stores where it is large; any other H
+    through the cache, with the same values."""
     n = K.shape[0]
     b = F0.shape[1]
     L = FRF_LANES
@@ -295,13 +359,18 @@ def _second_order_frf(K, C, M, F0, F1, plan, nz_start, nz_row, nz_order, nz_coef
     for j in range(b):
         for lane in range(L):
             Xr[n + j, j, lane] = 1.0
+    # streamed where H is large and every 32-frequency block of it starts a cache line
+    stream = H.size * 16 >= STREAM_BYTES and H.strides[2] == 16 and (
+        address(H) | H.strides[0] | H.strides[1]) % FRF_ALIGN == 0
     for k0 in range(0, w.shape[0], L):
         nb = min(L, w.shape[0] - k0)
         _load(K, C, M, F0, F1, w, k0, nb, wl, Zr, Zi, Xr, Xi)
         _triangularise(Zr, Zi, Xr, Xi, plan, cg, sr, si)
         _back_substitute(Zr, Zi, Xr, Xi, plan, cg, sr, singular_at, k0, nb)
         _outputs(Xf_r, Xf_i, wl, nz_start, nz_row, nz_order, nz_coef, f1, f2, ar, ai, H, k0,
-                 nb)
+                 nb, stream)
+    if stream:
+        store_fence()
 
 
 # an exact zero on R's diagonal (an undamped pole on the grid) is flagged for the caller

@@ -189,7 +189,7 @@ def test_givens_plan_skips_only_zeros_and_the_outputs_take_every_power_of_s():
     three powers of s (several nonzeros per output, an output with none, direct input
     rows) against the same sums formed by numpy from numpy's solve, and the twin."""
     from mixervib.linear import kernels
-    from mixervib.linear.kernels import givens
+    from mixervib.linear.kernels import frf_plan, givens
 
     _needs_numba()
     rng = np.random.default_rng(16)
@@ -201,10 +201,10 @@ def test_givens_plan_skips_only_zeros_and_the_outputs_take_every_power_of_s():
 
     def every_column(e_c):
         lists = [np.arange(c + 1, n) for c in e_c]
-        return givens._csr(lists)
+        return frf_plan._csr(lists)
 
-    full = (rot_c, rot_r, *every_column(rot_c), *givens._csr([np.arange(b)] * len(rot_c)),
-            *givens._csr([np.arange(c + 1, n) for c in range(n)]))
+    full = (rot_c, rot_r, *every_column(rot_c), *frf_plan._csr([np.arange(b)] * len(rot_c)),
+            *frf_plan._csr([np.arange(c + 1, n) for c in range(n)]))
     n_out = 6  # outputs: X[0] + 2 s X[3]; -s^2 X[5]; none; X[8]; s X[2] - X[4]; 0.5 u + s u
     start = np.array([0, 2, 3, 3, 4, 6, 8], np.int64)
     row = np.array([0, 3, 5, 8, 2, 4, n, n], np.int64)  # row n: the first input itself

@@ -41,14 +41,9 @@ from mixervib.linear.kernels import (
     switched,
 )
 from mixervib.linear.kernels._numba import njit
+from mixervib.linear.kernels.frf_plan import givens_order, givens_pattern, givens_plan
 from mixervib.linear.kernels.generated import kernel_for as generated_recursion
-from mixervib.linear.kernels.givens import (
-    FRF_LANES,
-    frf_result,
-    givens_order,
-    givens_pattern,
-    givens_plan,
-)
+from mixervib.linear.kernels.givens import FRF_LANES, frf_result
 from mixervib.linear.kernels.residue import SPECTRA_BLOCK
 
 COMPILED = njit is not None

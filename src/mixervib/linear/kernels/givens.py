@@ -5,17 +5,16 @@ in lockstep.
 frequency takes the same steps and each rotation is one vector loop; a unitary
 factorisation is backward stable with no growth factor), the unknowns in an order of
 little fill-in, each rotation taking only the columns where its rows have a structural
-nonzero, and the outputs formed from the sparse output maps in the same pass. A large
-result allocated by :func:`frf_result` (on a cache line) is written by non-temporal
-stores, in whole lines (:data:`STREAM_BYTES`).
+nonzero (the plan: :mod:`~mixervib.linear.kernels.frf_plan`), and the outputs formed
+from the sparse output maps in the same pass. A large result allocated by
+:func:`frf_result` (on a cache line) is written by non-temporal stores, in whole lines
+(:data:`STREAM_BYTES`).
 The numpy twin solves the same complex systems with LAPACK (``numpy.linalg.solve``) and
 forms the same outputs; both flag an exactly singular matrix (an undamped pole on the
 grid) in ``singular_at``.
 """
 
 from __future__ import annotations
-
-import functools
 
 import numpy as np
 
@@ -40,98 +39,6 @@ def frf_result(shape: tuple[int, int, int]) -> np.ndarray:
     raw = np.empty(nbytes + FRF_ALIGN, dtype=np.uint8)
     skip = -raw.ctypes.data % FRF_ALIGN
     return raw[skip:skip + nbytes].view(np.complex128).reshape(shape)
-
-
-def givens_pattern(pattern: np.ndarray) -> np.ndarray:
-    """The (column, row) pairs of the Givens QR sequence of a matrix whose structural
-    nonzeros are ``pattern`` (n, n) that meet a nonzero (fill-in included); the others
-    are identities and are skipped. Shape (n_rotations, 2), int64."""
-    plan = givens_plan(pattern, np.zeros((np.shape(pattern)[0], 0), dtype=bool))
-    return np.stack([plan[0], plan[1]], axis=1)
-
-
-def givens_plan(pattern: np.ndarray, rhs_pattern: np.ndarray) -> tuple[np.ndarray, ...]:
-    """The kernel's Givens QR of a matrix whose structural nonzeros are ``pattern``
-    (n, n), with right-hand sides whose structural nonzeros are ``rhs_pattern`` (n, b):
-    eight read-only int64 arrays, kept per pattern (a model's every frequency response
-    asks for the same plan).
-
-    - ``rot_c``, ``rot_r``: the rotations (column, row) that meet a nonzero, fill-in
-      included; the others are identities and are skipped.
-    - ``z_start``, ``z_cols``: rotation e's columns of the matrix right of its pivot
-      where either row is nonzero (``z_cols[z_start[e]:z_start[e + 1]]``).
-    - ``x_start``, ``x_cols``: the same for the right-hand sides' columns.
-    - ``r_start``, ``r_cols``: the triangle R's nonzeros right of the diagonal, row by row.
-
-    A column skipped is zero in both rows, and a rotation leaves it zero: the plan
-    changes no number, only the work (the 8x4's 12 x 12 solve in its own order of DOFs:
-    142 of 192 matrix columns rotated, 146 of 240 right-hand-side columns, 53 of 66
-    entries of R; :func:`givens_order` then lowers each)."""
-    nz = np.array(pattern, dtype=bool)
-    rhs = np.array(rhs_pattern, dtype=bool).reshape(nz.shape[0], -1)
-    return _plan(nz.shape[0], rhs.shape[1], nz.tobytes(), rhs.tobytes())
-
-
-@functools.lru_cache(maxsize=64)
-def _plan(n: int, b: int, bits: bytes, rhs_bits: bytes) -> tuple[np.ndarray, ...]:
-    nz = np.frombuffer(bits, dtype=bool).reshape(n, n).copy()
-    x = np.frombuffer(rhs_bits, dtype=bool).reshape(n, b).copy()
-    rot, zc, xc = [], [], []
-    for c in range(n):
-        for r in range(c + 1, n):
-            if nz[r, c]:
-                rot.append((c, r))
-                nz[c, c:] |= nz[r, c:]
-                nz[r, c:] = nz[c, c:]
-                nz[r, c] = False
-                x[c] |= x[r]
-                x[r] = x[c]
-                zc.append(np.flatnonzero(nz[c, c + 1:]) + c + 1)
-                xc.append(np.flatnonzero(x[c]))
-    rows = [np.flatnonzero(nz[c, c + 1:]) + c + 1 for c in range(n)]
-    pairs = np.array(rot, dtype=np.int64).reshape(-1, 2)
-    out = (pairs[:, 0].copy(), pairs[:, 1].copy(), *_csr(zc), *_csr(xc), *_csr(rows))
-    for a in out:
-        a.flags.writeable = False
-    return out
-
-
-def givens_order(pattern: np.ndarray, rhs_pattern: np.ndarray) -> np.ndarray:
-    """An order of the unknowns for the Givens QR of a matrix with structural nonzeros
-    ``pattern`` (n, n, symmetric) and right-hand sides ``rhs_pattern`` (n, b): the
-    greedy minimum-degree order (the unknown with the fewest neighbours first, its
-    neighbours then joined), or the given order where that is no more work. A different
-    order changes the rounding, not the solution, and the rotations' fill-in: the 8x4's
-    solve takes 21 rotations instead of 30, 83 matrix columns instead of 142, 94
-    right-hand-side columns instead of 146, and 44 entries of R instead of 53."""
-    nz = np.array(pattern, dtype=bool)
-    nz |= nz.T
-    rhs = np.array(rhs_pattern, dtype=bool).reshape(nz.shape[0], -1)
-    n = nz.shape[0]
-    joined, left, order = nz.copy(), list(range(n)), []
-    while left:
-        k = min(left, key=lambda i: (int(joined[i, left].sum()), i))
-        near = [j for j in left if joined[k, j] and j != k]
-        joined[np.ix_(near, near)] = True
-        order.append(k)
-        left.remove(k)
-    p = np.array(order, dtype=np.int64)
-    natural = np.arange(n, dtype=np.int64)
-    return p if _work(nz[np.ix_(p, p)], rhs[p]) < _work(nz, rhs) else natural
-
-
-def _work(nz: np.ndarray, rhs: np.ndarray) -> int:
-    """The plan's work: the columns its rotations take, and R's entries times the
-    right-hand sides in the back substitution."""
-    plan = givens_plan(nz, rhs)
-    return len(plan[0]) + len(plan[3]) + len(plan[5]) + len(plan[7]) * max(1, rhs.shape[1])
-
-
-def _csr(lists: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    start = np.zeros(len(lists) + 1, dtype=np.int64)
-    start[1:] = np.cumsum([len(v) for v in lists])
-    cols = np.concatenate(lists).astype(np.int64) if lists else np.zeros(0, np.int64)
-    return start, cols
 
 
 def _rotate_rows_py(Ar, Ai, c, r, cols, q0, q1, cg, sr, si):  # pragma: no cover - compiled

@@ -158,7 +158,8 @@ def test_givens_kernel_on_dense_random_systems_and_its_rotation_pattern():
         start, row = np.arange(n + 1), np.arange(n)  # the outputs are X itself
         kernels.second_order_frf(K, C, M, F0, F1,
                                  kernels.givens_plan(np.ones((n, n)), np.ones((n, 3))),
-                                 start, row, np.zeros(n, np.int64), np.ones(n), w, H, bad)
+                                 start, row, np.zeros(n, np.int64), np.ones(n), w, H, bad,
+                                 np.zeros(1, np.int64))
         s = 1j * w[:, None, None]
         X = np.linalg.solve(K + s * C + s ** 2 * M, F0 + s * F1)  # (nw, n, 3)
         assert not bad.any()
@@ -217,7 +218,7 @@ def test_givens_plan_skips_only_zeros_and_the_outputs_take_every_power_of_s():
                         ("twin", plan, givens.second_order_frf_numpy)):
         H = np.empty((n_out, b, w.size), dtype=complex)
         bad = np.zeros(w.size, dtype=np.bool_)
-        fn(K, C, M, F0, F1, p, start, row, order, coef, w, H, bad)
+        fn(K, C, M, F0, F1, p, start, row, order, coef, w, H, bad, np.zeros(1, np.int64))
         assert not bad.any()
         got[name] = H
     assert np.array_equal(got["plan"], got["full"])
@@ -661,7 +662,8 @@ def test_streamed_frf_writes_the_numbers_the_cached_stores_write():
         assert streamed.flags.c_contiguous and streamed.flags.writeable
         for H in (streamed, cached):
             H[...] = np.nan
-            kernels.second_order_frf(*matrices, plan, *table, w, H, np.zeros(nw, bool))
+            kernels.second_order_frf(*matrices, plan, *table, w, H, np.zeros(nw, bool),
+                                     np.zeros(1, np.int64))
         assert np.array_equal(streamed, cached)
         if nw == 2000:  # the threads' spans: each its own aligned slice
             api = frequency.frequency_response(ss, ins, outs, w).H
@@ -696,3 +698,38 @@ def test_the_streamed_store_its_fence_and_the_address_compile_to_what_they_say()
     assert "!nontemporal" in ir and "fence seq_cst" in ir
     if platform.machine().lower() in {"x86_64", "amd64"}:
         assert "llvm.x86.sse.sfence" in ir  # a locked instruction does not order them
+
+
+@pytest.mark.parametrize("which", [0, 1])
+def test_threads_sharing_the_frf_kernel_claim_every_block_once(which):
+    """Three threads on the same arrays and counter (the compiled kernel, then its twin):
+    the answer of one thread alone, bit for bit, and every block claimed once (each
+    thread's last claim finds none left). The twin takes the whole grid on the first
+    thread to claim it."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from mixervib.linear import kernels
+
+    if which == 0:
+        _needs_numba()
+    fn = kernels.TWINS["second_order_frf"][which]
+    rng = np.random.default_rng(21)
+    n, b, nw = 9, 4, 32 * 40 + 5  # 41 blocks, the last of 5
+    K, C, M, F0, F1, pattern, rhs = _sparse_system(rng, n, b)
+    plan = kernels.givens_plan(pattern, rhs)
+    table = (np.arange(n + 1), np.arange(n), np.zeros(n, np.int64), np.ones(n))
+    w = np.sort(rng.uniform(0.2, 15.0, nw))
+
+    def solve(threads):
+        H, bad, claimed = np.full((n, b, nw), np.nan, complex), np.zeros(nw, bool), \
+            np.zeros(1, np.int64)
+        with ThreadPoolExecutor(threads) as pool:
+            for f in [pool.submit(fn, K, C, M, F0, F1, plan, *table, w, H, bad, claimed)
+                      for _ in range(threads)]:
+                f.result()
+        return H, claimed[0]
+
+    alone, claims = solve(1)
+    assert claims == (41 + 1 if which == 0 else 41) and np.isfinite(alone).all()
+    shared, claims = solve(3)
+    assert np.array_equal(shared, alone) and claims == (41 + 3 if which == 0 else 41)

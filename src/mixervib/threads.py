@@ -92,6 +92,13 @@ def run(fn, parts: list[tuple[int, int]]) -> None:
             raise err
 
 
+def run_shared(fn, n: int) -> None:
+    """fn() on ``n`` threads at once (this one and n - 1 of the pool), for a kernel whose
+    threads share its work out as they go (each claims the next block left), so that a
+    thread the machine slows takes less of it; exceptions as in :func:`run`."""
+    run(lambda a, b: fn(), [(k, k + 1) for k in range(n)])
+
+
 def _pool(size: int):
     """One ThreadPoolExecutor per size, made on first use and kept (a thread's start costs
     ~50 us); concurrent.futures imported here, off the command line's start (15 ms)."""

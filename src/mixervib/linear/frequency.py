@@ -64,11 +64,13 @@ def _second_order_solve(so, inputs: list[str], outputs: list[str], w: np.ndarray
     bad = np.zeros(w.size, dtype=np.bool_)
     w = np.ascontiguousarray(w, dtype=float)
 
-    def span(a, b):  # each thread its own frequencies and its own slice of H
-        kernels.second_order_frf(*matrices, plan, start, row, order, coef, w[a:b],
-                                 H[:, :, a:b], bad[a:b])
+    claimed = np.zeros(1, dtype=np.int64)  # the blocks of 32 frequencies taken so far
 
-    threads.run(span, threads.spans(w.size, kernels.FRF_LANES, FRF_BLOCKS_PER_THREAD))
+    def share():  # each thread takes the next block left until none is
+        kernels.second_order_frf(*matrices, plan, start, row, order, coef, w, H, bad, claimed)
+
+    threads.run_shared(share, len(threads.spans(w.size, kernels.FRF_LANES,
+                                                FRF_BLOCKS_PER_THREAD)))
     if bad.any():
         raise AnalysisInputError(
             f"omega = {float(w[np.argmax(bad)]):g} rad/s is a pole of the undamped "

@@ -50,7 +50,15 @@ def _address_py(a):
     return 0
 
 
-stream_complex, store_fence, address = _stream_complex_py, _store_fence_py, _address_py
+def _claim_py(counter):
+    """counter[0], then one more (compiled: atomically, for threads sharing the work)."""
+    value = int(counter[0])
+    counter[0] += 1
+    return value
+
+
+stream_complex, store_fence, address, claim = (_stream_complex_py, _store_fence_py,
+                                               _address_py, _claim_py)
 
 if njit is not None:
     import platform
@@ -113,5 +121,24 @@ if njit is not None:
         def codegen(context, builder, sig, args):
             ary = context.make_array(sig.args[0])(context, builder, args[0])
             return builder.ptrtoint(ary.data, context.get_value_type(types.uintp))
+
+        return sig, codegen
+
+    @intrinsic
+    def claim(typingctx, counter):
+        """counter[0] before it is raised by one, in one atomic step (counter: an int64
+        array): threads running the same kernel share its blocks out this way, each
+        taking the next one left, so that a thread the machine slows takes fewer."""
+        if not (isinstance(counter, types.Array) and counter.dtype == types.int64):
+            return None
+        sig = types.int64(counter)
+
+        def codegen(context, builder, sig, args):
+            ary = context.make_array(sig.args[0])(context, builder, args[0])
+            first = context.get_constant(types.intp, 0)
+            ptr = cgutils.get_item_pointer(context, builder, sig.args[0], ary, [first],
+                                           wraparound=False)
+            return builder.atomic_rmw("add", ptr, ir.Constant(ir.IntType(64), 1),
+                                      "monotonic")
 
         return sig, codegen

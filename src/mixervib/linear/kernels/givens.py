@@ -16,9 +16,18 @@ grid) in ``singular_at``.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
-from mixervib.linear.kernels._numba import address, inlined, njit, store_fence, stream_complex
+from mixervib.linear.kernels._numba import (
+    address,
+    claim,
+    inlined,
+    njit,
+    store_fence,
+    stream_complex,
+)
 
 FRF_LANES = 32  # frequencies solved together: each rotation is one vector loop
 STREAM_BYTES = 2 ** 21
@@ -29,6 +38,7 @@ thread against cached stores, alternating, on this 2-core VM (1 MB of L2 in all)
 0.9-1.0x, 0.16-1.6 MB 1.00-1.02x (and a small H stays in the cache for its reader). Only
 a 64-byte aligned H streams: a line written in part costs more than a cached store."""
 FRF_ALIGN = 64  # bytes: a cache line
+_TWIN_CLAIM = threading.Lock()
 
 
 def frf_result(shape: tuple[int, int, int]) -> np.ndarray:
@@ -237,7 +247,7 @@ _load, _triangularise, _back_substitute, _outputs = inlined(
 
 
 def _second_order_frf(K, C, M, F0, F1, plan, nz_start, nz_row, nz_order, nz_coef, w, H,
-                      singular_at):  # pragma: no cover - compiled
+                      singular_at, claimed):  # pragma: no cover - compiled
     """H[o, j, k] (complex) = sum over output o's nonzeros of
     the output maps (``nz_start[o]`` to ``nz_start[o + 1]`` of the table ``nz_row``,
     ``nz_order``, ``nz_coef``) of coef * s^order * X[row, j] at s = j w[k], X solving
@@ -245,7 +255,11 @@ def _second_order_frf(K, C, M, F0, F1, plan, nz_start, nz_row, nz_order, nz_coef
     input terms); ``singular_at[k]`` set where the matrix is singular. ``plan`` is the
     Givens QR's (:func:`givens_plan` of the matrices' and F0, F1's patterns). H from
     :func:`frf_result` is written by streamed stores where it is large; any other H
-    through the cache, with the same values."""
+    through the cache, with the same values.
+
+    The blocks of 32 frequencies are claimed one at a time from ``claimed`` (int64, one
+    element, 0 at first): threads that run this on the same arrays and counter share
+    the grid out among themselves as they go."""
     n = K.shape[0]
     b = F0.shape[1]
     L = FRF_LANES
@@ -269,7 +283,10 @@ def _second_order_frf(K, C, M, F0, F1, plan, nz_start, nz_row, nz_order, nz_coef
     # streamed where H is large and every 32-frequency block of it starts a cache line
     stream = H.size * 16 >= STREAM_BYTES and H.strides[2] == 16 and (
         address(H) | H.strides[0] | H.strides[1]) % FRF_ALIGN == 0
-    for k0 in range(0, w.shape[0], L):
+    while True:
+        k0 = claim(claimed) * L
+        if k0 >= w.shape[0]:
+            break
         nb = min(L, w.shape[0] - k0)
         _load(K, C, M, F0, F1, w, k0, nb, wl, Zr, Zi, Xr, Xi)
         _triangularise(Zr, Zi, Xr, Xi, plan, cg, sr, si)
@@ -288,8 +305,13 @@ second_order_frf_compiled = (njit(cache=True, nogil=True, error_model="numpy",
 
 
 def second_order_frf_numpy(K, C, M, F0, F1, plan, nz_start, nz_row, nz_order, nz_coef,
-                           w, H, singular_at):
-    """The same responses by one LAPACK solve per frequency (``plan`` is not needed)."""
+                           w, H, singular_at, claimed):
+    """The same responses by one LAPACK solve per frequency (``plan`` is not needed), all
+    of them by the first thread to claim the grid (the others then find none left)."""
+    with _TWIN_CLAIM:
+        if claimed[0] * FRF_LANES >= w.size:
+            return
+        claimed[0] = -(-w.size // FRF_LANES)
     n, b = K.shape[0], F0.shape[1]
     s = 1j * w
     Z = K[None] + s[:, None, None] * C[None] + (s * s)[:, None, None] * M[None]

@@ -241,8 +241,9 @@ def test_a_stack_decomposed_and_summed_on_threads_equals_one_thread(monkeypatch)
 
 def test_the_kernel_s_plan_is_made_once_per_model_and_selection_and_freed_with_it():
     """The second-order FRF's arguments (matrices, Givens pattern, output table) are kept
-    per model and selection while the model lives; the answer is the same as the first
-    call's, bit for bit."""
+    per model and selection while the model lives, and the names' lookups per state
+    space, selection and speed; the answer is the same as the first call's, bit for
+    bit."""
     import gc
 
     from mixervib.linear import frequency as fq
@@ -252,16 +253,28 @@ def test_the_kernel_s_plan_is_made_once_per_model_and_selection_and_freed_with_i
     so = ss.mechanical_model
     w = np.geomspace(1.0, 1e3, 300)
     first = frequency_response(ss, "road_front", ["seat_acc", "seat_disp"], w).H
-    plans = fq._PLANS[id(so)][1]
-    assert len(plans) == 1
+    plans, selections = fq._KEPT[id(so)][1], fq._KEPT[id(ss)][1]
+    assert len(plans) == 1 and len(selections) == 1
     again = frequency_response(ss, "road_front", ["seat_acc", "seat_disp"], w).H
-    assert len(plans) == 1 and np.array_equal(first, again)
+    assert len(plans) == 1 and len(selections) == 1 and np.array_equal(first, again)
     frequency_response(ss, "road_rear", "seat_acc", w)
-    assert len(plans) == 2
-    key = id(so)
-    del car, ss, so, plans
+    assert len(plans) == 2 and len(selections) == 2
+    # the road's rear delay is wheelbase / speed: each speed its own selection
+    slow, fast = (frequency_response(ss, "road", "seat_acc", w, speed_m_s=v).H
+                  for v in (5.0, 20.0))
+    assert len(selections) == 4 and not np.allclose(slow, fast)
+    assert np.array_equal(slow, frequency_response(ss, "road", "seat_acc", w,
+                                                   speed_m_s=5.0).H)
+    for _ in range(2):  # a bad name is refused every time, never kept
+        with pytest.raises(SignalNameError, match="seat_ac"):
+            frequency_response(ss, "road_front", "seat_ac", w)
+        with pytest.raises(SignalNameError):
+            frequency_response(ss, "road_front", [["seat_acc"]], w)
+    assert len(selections) == 4
+    keys = id(so), id(ss)
+    del car, ss, so, plans, selections
     gc.collect()
-    assert key not in fq._PLANS
+    assert not set(keys) & set(fq._KEPT)
 
 
 def _threaded_sum_in_a_forked_child(_):

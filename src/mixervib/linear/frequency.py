@@ -78,28 +78,72 @@ def _second_order_solve(so, inputs: list[str], outputs: list[str], w: np.ndarray
     return H
 
 
-_PLANS: dict = {}  # id(model) -> (weak reference to it, {selection: plan})
-PLANS_PER_MODEL = 16  # selections kept per model (a sweep of single pairs, say)
+_KEPT: dict = {}  # id(model) -> (weak reference to it, {key: what was made for it})
+KEPT_PER_MODEL = 16  # selections kept per model (a sweep of single pairs, say)
+
+
+def _kept(model, key, make):
+    """``make()``, made once per model and key and kept while the model lives (a model's
+    matrices and names are not changed in place: its state space caches its own derived
+    data likewise); ``key`` must be hashable."""
+    key_model = id(model)  # the model's arrays are not hashable
+    entry = _KEPT.get(key_model)
+    if entry is None or entry[0]() is not model:
+        entry = _KEPT[key_model] = (weakref.ref(model, lambda _: _KEPT.pop(key_model, None)),
+                                    {})
+    per = entry[1]
+    if key not in per:
+        if len(per) >= KEPT_PER_MODEL:
+            per.clear()
+        per[key] = make()
+    return per[key]
 
 
 def _plan(so, inputs, outputs):
     """The kernel's arguments for these inputs and outputs of ``so``: the matrices' largest
-    |K|, |C|, |M|, the matrices, the Givens plan and the output table. Made once per
-    model and selection (170-200 us, an eighth of the half-car's 2,000-frequency FRF) and
-    kept while the model lives; a model's matrices are not changed in place (its state
-    space caches its own derived data likewise)."""
-    key_so = id(so)  # the model's arrays are not hashable
-    entry = _PLANS.get(key_so)
-    if entry is None or entry[0]() is not so:
-        entry = _PLANS[key_so] = (weakref.ref(so, lambda _: _PLANS.pop(key_so, None)), {})
-    per = entry[1]
-    key = (tuple(inputs), tuple(outputs))
-    if key not in per:
-        if len(per) >= PLANS_PER_MODEL:
-            per.clear()
-        per[key] = _make_plan(so, [so.inputs.index(i) for i in inputs],
-                              [so.outputs.index(o) for o in outputs])
-    return per[key]
+    |K|, |C|, |M|, the matrices, the Givens plan and the output table (170-200 us to make,
+    an eighth of the half-car's 2,000-frequency FRF)."""
+    return _kept(so, ("plan", tuple(inputs), tuple(outputs)), lambda: _make_plan(
+        so, [so.inputs.index(i) for i in inputs], [so.outputs.index(o) for o in outputs]))
+
+
+@dataclass(frozen=True)
+class _Selection:
+    """Named inputs and outputs as the solves read them: each input's terms (index, gain,
+    delay), the outputs' rows, the base inputs the terms use, their and the outputs'
+    names and units, and whether the inputs are the base ones in order (``plain``)."""
+
+    terms: list
+    rows: list
+    base: list
+    base_names: list
+    out_names: list
+    plain: bool
+    units_in: tuple
+    units_out: tuple
+
+
+def _selection(ss, in_names, out_names, speed_m_s):
+    """The :class:`_Selection` of these names, kept per state space (the names' lookups
+    took 0.1-0.2 ms of the 8x4's 2 ms FRF); an unhashable name is looked up, and refused,
+    each time."""
+    def make():
+        terms = [input_terms(ss, i, speed_m_s) for i in in_names]
+        rows = [ss.output_index(o) for o in out_names]
+        base = sorted({idx for t in terms for idx, _, _ in t})
+        plain = all(len(t) == 1 and t[0][1] == 1.0 and t[0][2] == 0.0 for t in terms) \
+            and [t[0][0] for t in terms] == base
+        return _Selection(terms, rows, base, [ss.inputs[i] for i in base],
+                          [ss.outputs[r] for r in rows], plain,
+                          tuple(ss.input_units[t[0][0]] for t in terms),
+                          tuple(ss.output_units[r] for r in rows))
+
+    try:
+        key = ("selection", tuple(in_names), tuple(out_names), speed_m_s)
+        hash(key)
+    except TypeError:
+        return make()
+    return _kept(ss, key, make)
 
 
 def _make_plan(so, ii, oo):
@@ -304,16 +348,14 @@ def frequency_response(
         raise AnalysisInputError("omega_rad_s must be a non-empty 1-D array of finite "
                                  "values >= 0 rad/s")
     in_names, out_names = _names(inputs), _names(outputs)
-    terms = [input_terms(ss, i, speed_m_s) for i in in_names]
-    rows = [ss.output_index(o) for o in out_names]
-    base = sorted({idx for t in terms for idx, _, _ in t})
+    sel = _selection(ss, in_names, out_names, speed_m_s)
+    rows, base = sel.rows, sel.base
 
     s = 1j * w
     so = ss.mechanical_model if check_method(method) == "auto" else None
-    Hb = None if so is None else _second_order_solve(so, [ss.inputs[i] for i in base],
-                                                     [ss.outputs[r] for r in rows], w)
+    Hb = None if so is None else _second_order_solve(so, sel.base_names, sel.out_names, w)
     if Hb is not None:
-        return _frequency_response(ss, w, s, Hb, terms, base, in_names, out_names, rows)
+        return _frequency_response(w, s, Hb, sel, in_names, out_names)
     n = ss.A.shape[0]
     mf = choose_modal(ss.A, method)
     if mf is not None:  # the residue form, guarded (Residues redoes the lost frequencies)
@@ -326,19 +368,17 @@ def frequency_response(
         Hb = np.einsum("on,wnb->obw", ss.C[rows], X)
     Hb += (ss.D[np.ix_(rows, base)][:, :, None]
            + ss.D_dot[np.ix_(rows, base)][:, :, None] * s)
-    return _frequency_response(ss, w, s, Hb, terms, base, in_names, out_names, rows)
+    return _frequency_response(w, s, Hb, sel, in_names, out_names)
 
 
-def _frequency_response(ss, w, s, Hb, terms, base, in_names, out_names, rows):
+def _frequency_response(w, s, Hb, sel, in_names, out_names):
     """Combine the base inputs' responses ``Hb`` into the named (composite) inputs."""
-    if all(len(t) == 1 and t[0][1] == 1.0 and t[0][2] == 0.0 for t in terms) and \
-            [t[0][0] for t in terms] == base:
+    if sel.plain:
         H = Hb  # plain inputs, in order: nothing to combine
     else:
-        H = np.zeros((len(rows), len(in_names), w.size), dtype=complex)
-        for k, t in enumerate(terms):
+        H = np.zeros((len(sel.rows), len(in_names), w.size), dtype=complex)
+        for k, t in enumerate(sel.terms):
             for idx, gain, delay in t:
-                H[:, k] += gain * Hb[:, base.index(idx)] * np.exp(-s * delay)
-    units_in = tuple(ss.input_units[t[0][0]] for t in terms)
-    return FrequencyResponse(w, H, tuple(in_names), tuple(out_names), units_in,
-                             tuple(ss.output_units[r] for r in rows))
+                H[:, k] += gain * Hb[:, sel.base.index(idx)] * np.exp(-s * delay)
+    return FrequencyResponse(w, H, tuple(in_names), tuple(out_names), sel.units_in,
+                             sel.units_out)

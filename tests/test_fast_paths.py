@@ -733,3 +733,53 @@ def test_threads_sharing_the_frf_kernel_claim_every_block_once(which):
     assert claims == (41 + 1 if which == 0 else 41) and np.isfinite(alone).all()
     shared, claims = solve(3)
     assert np.array_equal(shared, alone) and claims == (41 + 3 if which == 0 else 41)
+
+
+def test_the_four_lane_steps_equal_their_scalar_loops_bit_for_bit():
+    """kernels.lanes' explicit 4-wide steps against the scalar loops they replaced,
+    compiled alike (contraction to FMA allowed): equal bit for bit, many times over."""
+    _needs_numba()
+    from numba import njit
+
+    from mixervib.linear.kernels.lanes import rotate4, scale4, submul4
+
+    jit = njit(error_model="numpy", fastmath={"contract"})
+
+    @jit
+    def scalar(A, B, Z, W, g, s, t, c, r, j):
+        for lane in range(A.shape[2]):  # rotate rows c, r of column j
+            xr, xi, yr, yi = A[c, j, lane], B[c, j, lane], A[r, j, lane], B[r, j, lane]
+            A[c, j, lane] = g[lane] * xr + s[lane] * yr - t[lane] * yi
+            B[c, j, lane] = g[lane] * xi + s[lane] * yi + t[lane] * yr
+            A[r, j, lane] = g[lane] * yr - s[lane] * xr - t[lane] * xi
+            B[r, j, lane] = g[lane] * yi - s[lane] * xi + t[lane] * xr
+        for lane in range(A.shape[2]):  # X[c, j] -= Z[c, r] X[r, j]
+            zr, zi = Z[c, r, lane], W[c, r, lane]
+            A[c, j, lane] -= zr * A[r, j, lane] - zi * B[r, j, lane]
+            B[c, j, lane] -= zr * B[r, j, lane] + zi * A[r, j, lane]
+        for lane in range(A.shape[2]):  # X[c, j] *= g + j s
+            xr, xi = A[c, j, lane], B[c, j, lane]
+            A[c, j, lane] = xr * g[lane] - xi * s[lane]
+            B[c, j, lane] = xr * s[lane] + xi * g[lane]
+
+    @jit
+    def lanes(A, B, Z, W, g, s, t, c, r, j):
+        for lane in range(0, A.shape[2], 4):
+            rotate4(A, B, c, r, j, lane, g, s, t)
+        for lane in range(0, A.shape[2], 4):
+            submul4(A, B, c, r, j, Z, W, lane)
+        for lane in range(0, A.shape[2], 4):
+            scale4(A, B, c, j, g, s, lane)
+
+    rng = np.random.default_rng(4)
+    n, L = 6, 32
+    one = [rng.standard_normal((n, n, L)) for _ in range(4)]
+    g, s, t = (rng.uniform(-1.0, 1.0, L) for _ in range(3))
+    two = [a.copy() for a in one]
+    for c, r, j in rng.integers(0, n, (200, 3)):
+        if c == r:
+            continue
+        scalar(*one, g, s, t, c, r, j)
+        lanes(*two, g, s, t, c, r, j)
+    assert all(np.array_equal(a, b) for a, b in zip(one, two, strict=True))
+    assert all(np.isfinite(a).all() and np.abs(a).max() > 0.1 for a in two[:2])

@@ -28,8 +28,10 @@ from mixervib.linear.kernels._numba import (
     store_fence,
     stream_complex,
 )
+from mixervib.linear.kernels.lanes import rotate4, scale4, submul4
 
 FRF_LANES = 32  # frequencies solved together: each rotation is one vector loop
+assert FRF_LANES % 4 == 0  # the lanes are taken four at a time (kernels.lanes)
 STREAM_BYTES = 2 ** 21
 """A thread's slice of H from which it is streamed to memory (non-temporal stores), not
 written through the cache, which reads each line before writing it. The kernel on one
@@ -55,16 +57,8 @@ def _rotate_rows_py(Ar, Ai, c, r, cols, q0, q1, cg, sr, si):  # pragma: no cover
     """Rows c and r of the complex lanes (Ar + j Ai)[:, cols[q0:q1], :] times the
     rotation [[cg, s], [-conj(s), cg]] (s = sr + j si per lane)."""
     for q in range(q0, q1):
-        j = cols[q]
-        for lane in range(Ar.shape[2]):
-            xr = Ar[c, j, lane]
-            xi = Ai[c, j, lane]
-            yr = Ar[r, j, lane]
-            yi = Ai[r, j, lane]
-            Ar[c, j, lane] = cg[lane] * xr + sr[lane] * yr - si[lane] * yi
-            Ai[c, j, lane] = cg[lane] * xi + sr[lane] * yi + si[lane] * yr
-            Ar[r, j, lane] = cg[lane] * yr - sr[lane] * xr - si[lane] * xi
-            Ai[r, j, lane] = cg[lane] * yi - sr[lane] * xi + si[lane] * xr
+        for lane in range(0, Ar.shape[2], 4):
+            rotate4(Ar, Ai, c, r, cols[q], lane, cg, sr, si)
 
 
 _rotate_rows = (njit(cache=True, nogil=True, fastmath={"contract"}, inline="always")(
@@ -130,11 +124,8 @@ def _back_substitute_py(Zr, Zi, Xr, Xi, plan, cg, sr, singular_at, k0,
         for q in range(r_start[c], r_start[c + 1]):
             r = r_cols[q]
             for j in range(b):
-                for lane in range(L):
-                    zr = Zr[c, r, lane]
-                    zi = Zi[c, r, lane]
-                    Xr[c, j, lane] -= zr * Xr[r, j, lane] - zi * Xi[r, j, lane]
-                    Xi[c, j, lane] -= zr * Xi[r, j, lane] + zi * Xr[r, j, lane]
+                for lane in range(0, L, 4):
+                    submul4(Xr, Xi, c, r, j, Zr, Zi, lane)  # X[c, j] -= R[c, r] X[r, j]
         for lane in range(L):  # 1 / R_cc
             dr = Zr[c, c, lane]
             di = Zi[c, c, lane]
@@ -144,11 +135,8 @@ def _back_substitute_py(Zr, Zi, Xr, Xi, plan, cg, sr, singular_at, k0,
             cg[lane] = dr / den
             sr[lane] = -di / den
         for j in range(b):
-            for lane in range(L):
-                xr = Xr[c, j, lane]
-                xi = Xi[c, j, lane]
-                Xr[c, j, lane] = xr * cg[lane] - xi * sr[lane]
-                Xi[c, j, lane] = xr * sr[lane] + xi * cg[lane]
+            for lane in range(0, L, 4):
+                scale4(Xr, Xi, c, j, cg, sr, lane)  # X[c, j] /= R[c, c]
 
 
 def _outputs_py(Xf_r, Xf_i, wl, nz_start, nz_row, nz_order, nz_coef, f1, f2, ar, ai, H,

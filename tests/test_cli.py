@@ -202,6 +202,10 @@ def test_console_script_runs_without_traceback():
                           "--w-max", "1"], capture_output=True, text=True, check=False)
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert res.stderr.strip().startswith("mixervib: error: w-min = 5 rad/s")
+    for module in ("mixervib", "mixervib.cli"):  # python -m mixervib, as a user tries first
+        res = subprocess.run([sys.executable, "-m", module, "modes", "--json"],
+                             capture_output=True, text=True, check=False)
+        assert res.returncode == 0 and json.loads(res.stdout)["modes"], (module, res.stderr)
 
 
 def test_typical_preset_through_cli(capsys):

@@ -319,8 +319,9 @@ def frequency_response(
         ``auto``: for a mechanical model (``HalfCar.state_space()`` or a selection of it)
         with numba installed, the compiled second-order solve (K + jw C - w^2 M) X = F,
         Givens QR at each frequency (32 frequencies in lockstep), outputs formed from
-        X, s X and s^2 X, backward stable like the dense solve and about 40x faster than
-        python-control; otherwise modal when the eigenvector basis is well conditioned.
+        X, s X and s^2 X, backward stable like the dense solve and 60-120x faster than
+        python-control on 2,000 frequencies (docs/performance.md); otherwise modal when
+        the eigenvector basis is well conditioned.
         ``modal``: residue form C V diag(1 / (jw - lambda)) V^-1 B, one eigen-decomposition
         for the whole grid, redone by the solve at frequencies where its rounding bound
         exceeds 1e-9 of the response; ``dense``: one first-order linear solve per

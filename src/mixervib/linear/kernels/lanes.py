@@ -1,14 +1,14 @@
 """Four lanes at a time, written out: the FRF kernel's inner loops over its lanes as
 explicit 4-wide vector operations (LLVM IR through numba intrinsics).
 
-Left to itself, LLVM vectorises a loop over the lanes only after checking at run time
-that the four to seven arrays it touches do not overlap (numba cannot tell it so), and
-for 32 lanes those checks cost more than the work: a rotation took 1.6-2.5 ns per
-column and lane, against 0.7-1.1 ns here (measured in alternation, data in L1). Each
-function below is the scalar expression its docstring gives, on lanes ``lane`` to
-``lane + 3`` (the caller steps by four over a lane count that four divides), with the
-same operations in the same order, contracted to FMA as numba contracts them: the
-numbers are the scalar loop's, bit for bit (tested).
+numba's own loop over the lanes took 1.6-2.5 ns per column and lane for a rotation,
+this one 0.7-1.1 ns (measured in alternation, data in L1). The likely cause: LLVM
+vectorises such a loop only behind run-time checks that the four to seven arrays it
+touches do not overlap (numba cannot tell it so), which for 32 lanes cost more than the
+work. Each function below is the scalar expression its docstring gives, on lanes
+``lane`` to ``lane + 3`` (the caller steps by four over a lane count that four divides),
+with the same operations in the same order, contracted to FMA as numba contracts them:
+the numbers are the scalar loop's, bit for bit (tested).
 
 None where numba is absent (the kernels' numpy twins are used then).
 """

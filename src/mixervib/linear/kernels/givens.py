@@ -33,8 +33,8 @@ from mixervib.linear.kernels.lanes import rotate4, scale4, submul4
 FRF_LANES = 32  # frequencies solved together: each rotation is one vector loop
 assert FRF_LANES % 4 == 0  # the lanes are taken four at a time (kernels.lanes)
 STREAM_BYTES = 2 ** 21
-"""A thread's slice of H from which it is streamed to memory (non-temporal stores), not
-written through the cache, which reads each line before writing it. The kernel on one
+"""The size of H from which it is streamed to memory (non-temporal stores), not written
+through the cache, which reads each line before writing it. The kernel on one
 thread against cached stores, alternating, on this 2-core VM (1 MB of L2 in all): 12.5 MB
 (the 8x4's 49 x 8 x 2,000) 0.80x the time, 25 MB (the 3-D) 0.68x, 4.5 MB (the half-car)
 0.9-1.0x, 0.16-1.6 MB 1.00-1.02x (and a small H stays in the cache for its reader). Only
@@ -45,8 +45,10 @@ _TWIN_CLAIM = threading.Lock()
 
 def frf_result(shape: tuple[int, int, int]) -> np.ndarray:
     """An uninitialised complex H of ``shape`` (outputs, inputs, frequencies), its first
-    element on a 64-byte line: the kernel's streamed stores then write whole lines (each
-    thread's span is a whole number of 32 frequencies, 512 bytes)."""
+    element on a 64-byte line. Where four divides the number of frequencies, every row
+    then starts a line too, and so does each block of 32 frequencies (512 bytes): the
+    kernel's streamed stores write whole lines. Any other H is written through the
+    cache."""
     nbytes = int(np.prod(shape)) * 16
     raw = np.empty(nbytes + FRF_ALIGN, dtype=np.uint8)
     skip = -raw.ctypes.data % FRF_ALIGN

@@ -7,7 +7,9 @@ compiled kernels when numba is installed and not switched off (``MIXERVIB_KERNEL
 else the twins.
 
 - :func:`modal_recursion`: the modal recursion of the time response (one block);
-- :func:`second_order_frf`: the second-order FRF solve, 32 frequencies in lockstep;
+- :func:`second_order_frf`: the second-order FRF solve, 32 frequencies in lockstep (its
+  plan :mod:`~mixervib.linear.kernels.frf_plan`, its 4-lane steps
+  :mod:`~mixervib.linear.kernels.lanes`, its result allocated by :func:`frf_result`);
 - :func:`window_peak`: the peak of residue-form responses over a window, many cases;
 - :func:`residue_spectra`: weighted spectra of residue-form responses, many cases;
 - :func:`residue_sums`: residue-form responses and their rounding bounds, many cases;

@@ -1,5 +1,8 @@
 """numba's ``njit`` when numba is installed (extra ``fast``), else None: the one place that
-asks, so that every kernel module has the same answer."""
+asks, so that every kernel module has the same answer. Also the few operations numba
+does not spell that the kernels use (a non-temporal store, a store fence, an array's
+address, an atomic counter), as intrinsics, with plain Python stand-ins where numba is
+absent."""
 
 from __future__ import annotations
 
@@ -46,7 +49,8 @@ def _store_fence_py():
 
 
 def _address_py(a):
-    """The address of a's first element; 0 where numba is absent (nothing streams)."""
+    """The address of a's first element (compiled; where numba is absent the compiled
+    kernels that ask for it are absent too)."""
     return 0
 
 

@@ -1,8 +1,7 @@
 """numba's ``njit`` when numba is installed (extra ``fast``), else None: the one place that
 asks, so that every kernel module has the same answer. Also the few operations numba
 does not spell that the kernels use (a non-temporal store, a store fence, an array's
-address, an atomic counter), as intrinsics, with plain Python stand-ins where numba is
-absent."""
+address, an atomic counter), as intrinsics; None where numba is absent."""
 
 from __future__ import annotations
 
@@ -39,30 +38,8 @@ def helpers(*functions, reassociate: bool = False):
     return tuple(jit(f) for f in functions)
 
 
-def _stream_complex_py(h, k, re, im):
-    """h[k] = re + j im (compiled: a store that bypasses the caches; see below)."""
-    h[k] = complex(re, im)
-
-
-def _store_fence_py():
-    """Compiled: the stores before it are seen before any after it (see below)."""
-
-
-def _address_py(a):
-    """The address of a's first element (compiled; where numba is absent the compiled
-    kernels that ask for it are absent too)."""
-    return 0
-
-
-def _claim_py(counter):
-    """counter[0], then one more (compiled: atomically, for threads sharing the work)."""
-    value = int(counter[0])
-    counter[0] += 1
-    return value
-
-
-stream_complex, store_fence, address, claim = (_stream_complex_py, _store_fence_py,
-                                               _address_py, _claim_py)
+# None where numba is absent: only the compiled kernels call these (as kernels.lanes)
+stream_complex = store_fence = address = claim = None
 
 if njit is not None:
     import platform

@@ -241,13 +241,18 @@ def test_killed_sweep_resumes_to_the_same_file(tmp_path, sig):
     study = read_study(path)
     ref = tmp_path / "ref.parquet"
     sweep(study, ref, progress=False)
-    out = tmp_path / "r.parquet"
-    parts = tmp_path / "r.parquet.parts"
-    proc = subprocess.Popen([sys.executable, "-m", "mixervib.cli", "sweep", str(path), "-o",
-                             str(out), "--quiet"], stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and len(list(parts.glob("chunk-*.parquet"))) < 3:
-        time.sleep(0.01)
+    for attempt in range(3):  # a run the poll missed (it ended first) is tried again
+        out = tmp_path / f"r{attempt}.parquet"
+        parts = tmp_path / f"r{attempt}.parquet.parts"
+        proc = subprocess.Popen([sys.executable, "-m", "mixervib.cli", "sweep", str(path),
+                                 "-o", str(out), "--quiet"], stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + 120
+        while time.time() < deadline and len(list(parts.glob("chunk-*.parquet"))) < 3 \
+                and proc.poll() is None:
+            time.sleep(0.01)
+        if proc.poll() is None:
+            break
+        proc.communicate()  # on a busy machine the whole run can end between two polls
     proc.send_signal(sig)
     _, err = proc.communicate()
     written = len(list(parts.glob("chunk-*.parquet")))
